@@ -352,7 +352,7 @@ static int make_bonds(dem_t *d, uint64_t seed)
     return dem_pairs_reserve(&d->broken, b->n / 8 + 16, DEM_PAIRS_BROKEN);
 }
 
-static void compute_forces(dem_t *d);
+static void compute_forces(dem_t *d, bool energy);
 static double strain_energy(const dem_t *d);
 
 dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed, char *err,
@@ -449,7 +449,7 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
     apply_mass_scale(d);
     if (dem_neigh_build(d) != 0)
         goto oom;
-    compute_forces(d); /* zero but for packing contacts */
+    compute_forces(d, false); /* zero but for packing contacts */
     return d;
 oom:
     snprintf(err, err_len, "out of memory for a model of %zu particles", in->n);
@@ -745,8 +745,10 @@ __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
 
 /* Forces at the present positions, from zero: free particles and the group
  * members in touch; then the bonds that broke are retired and the reactions on
- * the groups summed. */
-static void compute_forces(dem_t *d)
+ * the groups summed. With energy, the strain energy at these positions is
+ * summed on the way (strain_next_j), which saves the step that wants it a
+ * pass of its own over every pair. */
+static void compute_forces(dem_t *d, bool energy)
 {
     /* The free particles' sums were cleared by the kick that used them (or
      * at creation). */
@@ -756,12 +758,15 @@ static void compute_forces(dem_t *d)
     }
     d->contacts = 0;
     d->nbrk = 0;
+    double e2 = 0.0, *strain2 = energy ? &e2 : NULL;
     if (d->cfg.bond_model == DEM_BOND_PARALLEL)
-        dem_force_bonds_parallel(d);
+        dem_force_bonds_parallel(d, strain2);
     else
-        dem_force_bonds_contact(d);
-    dem_force_contacts(d, &d->broken);
-    dem_force_contacts(d, &d->nbr);
+        dem_force_bonds_contact(d, strain2);
+    dem_force_contacts(d, &d->broken, strain2);
+    dem_force_contacts(d, &d->nbr, strain2);
+    if (energy)
+        d->strain_next_j = 0.5 * e2;
     if (d->nbrk > 0)
         retire_broken(d);
     double gf[DEM_MAX_GROUPS][3] = { { 0.0 } };
@@ -782,8 +787,8 @@ void dem_step(dem_t *d, long nsteps, bool energy)
 {
     for (long s = 0; s < nsteps; s++) {
         const bool e = energy && s == nsteps - 1;
-        if (e)
-            d->energy.strain_j = strain_energy(d); /* at x(n), with the kick's kinetic */
+        if (e) /* at x(n), with the kick's kinetic: found by the last step's force pass */
+            d->energy.strain_j = nsteps > 1 ? d->strain_next_j : strain_energy(d);
         double vmax = integrate(d, e);
         d->time += d->dt;
         d->steps++;
@@ -792,7 +797,7 @@ void dem_step(dem_t *d, long nsteps, bool energy)
          * rebuild (out of memory) keeps the old list and tries again next step. */
         if (2.0 * d->travel_m > d->skin_m)
             (void)dem_neigh_build(d);
-        compute_forces(d);
+        compute_forces(d, energy && s == nsteps - 2);
         for (int g = 0; g < DEM_MAX_GROUPS; g++)
             for (int k = 0; k < 3; k++)
                 d->gf_sum[g][k] += d->gf[g][k];
@@ -802,7 +807,8 @@ void dem_step(dem_t *d, long nsteps, bool energy)
 
 /* Elastic energy of every bond and contact at the present positions:
  * 1/2 F^2 / k for each spring (normal from the distance, shear and moments from
- * their stored state). */
+ * their stored state). A pass of its own, for a dem_step of one step; longer
+ * ones have the force pass before the last step sum the same terms. */
 static double strain_energy(const dem_t *d)
 {
     const dem_config_t *c = &d->cfg;

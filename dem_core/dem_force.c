@@ -67,6 +67,10 @@ typedef struct {
     double *restrict sx, *restrict sy, *restrict sz;
     double *restrict ofx, *restrict ofy, *restrict ofz, *restrict oqx, *restrict oqy, *restrict oqz;
     double *restrict oai, *restrict oaj;
+    /* The strain energy's sums of u^2 (u = dist - rest) and fs^2, bond k in lane
+     * k % 8, so that the AVX-512 and the C pass add the same terms in the same
+     * order; bonds at a strength are left to unbond_flagged. NULL: not wanted. */
+    double *restrict su2, *restrict sfs2;
     double kn, ksdt, hdt;
 } bond_pass_t;
 
@@ -79,7 +83,7 @@ static void bond_pass_c(dem_t *d, const bond_pass_t *a, size_t k0, size_t k1)
         const double dist = sqrt(ex * ex + ey * ey + ez * ez), inv = 1.0 / dist;
         const double nx = ex * inv, ny = ey * inv, nz = ez * inv;
         const double ai = a->lever[k] * dist, aj = dist - ai;
-        const double fn = a->kn * (dist - a->rest[k]);
+        const double u = dist - a->rest[k], fn = a->kn * u;
         /* Velocity of j's contact point relative to i's: dv - (ai wi + aj wj) x n. */
         const double px = ai * a->wx[i] + aj * a->wx[j], py = ai * a->wy[i] + aj * a->wy[j],
                      pz = ai * a->wz[i] + aj * a->wz[j];
@@ -99,8 +103,12 @@ static void bond_pass_c(dem_t *d, const bond_pass_t *a, size_t k0, size_t k1)
         fsy = fsy + (om * cy + a->ksdt * (vry - vn * ny));
         fsz = fsz + (om * cz + a->ksdt * (vrz - vn * nz));
         const double fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
-        if (fn >= a->sn[k] || fs2 >= a->ss[k] * a->ss[k])
+        if (fn >= a->sn[k] || fs2 >= a->ss[k] * a->ss[k]) {
             note_break(d, k, fn >= a->sn[k] ? 1 : 2);
+        } else if (a->su2 != NULL) {
+            a->su2[k & 7U] += u * u;
+            a->sfs2[k & 7U] += fs2;
+        }
         a->sx[k] = fsx;
         a->sy[k] = fsy;
         a->sz[k] = fsz;
@@ -117,8 +125,8 @@ static void bond_pass_c(dem_t *d, const bond_pass_t *a, size_t k0, size_t k1)
 
 #if DEM_AVX512
 /* Pass 1, eight bonds at a time; returns where it stopped (the rest is the C pass's). */
-__attribute__((target("avx512f"))) static size_t bond_pass_avx512(dem_t *d, const bond_pass_t *a,
-                                                                  size_t k0, size_t n)
+__attribute__((target("avx512f"), always_inline)) static inline size_t
+bond_pass_avx512_body(dem_t *d, const bond_pass_t *a, size_t k0, size_t n, const bool strain)
 {
     const __m512d kn = _mm512_set1_pd(a->kn), ksdt = _mm512_set1_pd(a->ksdt);
     const __m512d hdt = _mm512_set1_pd(a->hdt), one = _mm512_set1_pd(1.0);
@@ -128,6 +136,11 @@ __attribute__((target("avx512f"))) static size_t bond_pass_avx512(dem_t *d, cons
 #define ADD _mm512_add_pd
 #define SUB _mm512_sub_pd
 #define MUL _mm512_mul_pd
+    __m512d acc_u2 = _mm512_setzero_pd(), acc_fs2 = _mm512_setzero_pd();
+    if (strain) {
+        acc_u2 = _mm512_loadu_pd(a->su2);
+        acc_fs2 = _mm512_loadu_pd(a->sfs2);
+    }
     size_t k = k0;
     for (; k + 8 <= n; k += 8) {
         const __m256i I = _mm256_loadu_si256((const __m256i *)(a->bi + k));
@@ -138,7 +151,7 @@ __attribute__((target("avx512f"))) static size_t bond_pass_avx512(dem_t *d, cons
         const __m512d inv = _mm512_div_pd(one, dist);
         const __m512d nx = MUL(ex, inv), ny = MUL(ey, inv), nz = MUL(ez, inv);
         const __m512d ai = MUL(LD(a->lever), dist), aj = SUB(dist, ai);
-        const __m512d fn = MUL(kn, SUB(dist, LD(a->rest)));
+        const __m512d u = SUB(dist, LD(a->rest)), fn = MUL(kn, u);
         const __m512d wxi = G(a->wx, I), wyi = G(a->wy, I), wzi = G(a->wz, I);
         const __m512d wxj = G(a->wx, J), wyj = G(a->wy, J), wzj = G(a->wz, J);
         const __m512d px = ADD(MUL(ai, wxi), MUL(aj, wxj)), py = ADD(MUL(ai, wyi), MUL(aj, wyj)),
@@ -168,6 +181,11 @@ __attribute__((target("avx512f"))) static size_t bond_pass_avx512(dem_t *d, cons
                 if (((tension | shear) >> l) & 1U)
                     note_break(d, k + l, ((tension >> l) & 1U) ? 1 : 2);
         }
+        if (strain) {
+            const __mmask8 intact = (__mmask8)~(tension | shear);
+            acc_u2 = _mm512_mask_add_pd(acc_u2, intact, acc_u2, MUL(u, u));
+            acc_fs2 = _mm512_mask_add_pd(acc_fs2, intact, acc_fs2, fs2);
+        }
         ST(a->sx, fsx);
         ST(a->sy, fsy);
         ST(a->sz, fsz);
@@ -186,7 +204,19 @@ __attribute__((target("avx512f"))) static size_t bond_pass_avx512(dem_t *d, cons
 #undef ADD
 #undef SUB
 #undef MUL
+    if (strain) {
+        _mm512_storeu_pd(a->su2, acc_u2);
+        _mm512_storeu_pd(a->sfs2, acc_fs2);
+    }
     return k;
+}
+
+/* Two copies, so that the pass without the strain energy has no test in its loop. */
+__attribute__((target("avx512f"))) static size_t bond_pass_avx512(dem_t *d, const bond_pass_t *a,
+                                                                  size_t k0, size_t n)
+{
+    return a->su2 != NULL ? bond_pass_avx512_body(d, a, k0, n, true)
+                          : bond_pass_avx512_body(d, a, k0, n, false);
 }
 #endif
 
@@ -221,9 +251,13 @@ static void unbond_flagged(dem_t *d, const bond_pass_t *a, size_t q0)
         double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
         double dist = sqrt(ex * ex + ey * ey + ez * ez);
         double nx = ex / dist, ny = ey / dist, nz = ez / dist;
-        double fn = d->cfg.kn_n_per_m * (dist - b->rest[m]);
+        double u = dist - b->rest[m], fn = d->cfg.kn_n_per_m * u;
         double fsx = b->fsx[m], fsy = b->fsy[m], fsz = b->fsz[m];
         unbonded(d->cfg.friction, &fn, &fsx, &fsy, &fsz);
+        if (a->su2 != NULL && u < 0.0) { /* a contact now: strained only in compression */
+            a->su2[m & 7U] += u * u;
+            a->sfs2[m & 7U] += fsx * fsx + fsy * fsy + fsz * fsz;
+        }
         b->fsx[m] = fsx;
         b->fsy[m] = fsy;
         b->fsz[m] = fsz;
@@ -240,10 +274,15 @@ static void unbond_flagged(dem_t *d, const bond_pass_t *a, size_t q0)
  * still in the first-level cache when pass 2 reads it. */
 #define BOND_BLOCK 512
 
-__attribute__((noinline)) void dem_force_bonds_contact(dem_t *d)
+__attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2)
 {
     dem_pairs_t *b = &d->bonds;
     double *o = d->scratch;
+    const double kn = d->cfg.kn_n_per_m, ks = d->cfg.ks_n_per_m;
+    double *su2 = d->strain_lanes, *sfs2 = d->strain_lanes + 8; /* the strain energy's sums */
+    if (strain2 != NULL)
+        for (unsigned l = 0; l < 16; l++)
+            d->strain_lanes[l] = 0.0;
     /* Scratch indexed by the bond number: offset so block [k0, k1) lands at 0. */
     for (size_t k0 = 0; k0 < b->n; k0 += BOND_BLOCK) {
         const size_t k1 = k0 + BOND_BLOCK < b->n ? k0 + BOND_BLOCK : b->n;
@@ -256,6 +295,7 @@ __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d)
             .oqx = o + 3 * BOND_BLOCK - k0, .oqy = o + 4 * BOND_BLOCK - k0,
             .oqz = o + 5 * BOND_BLOCK - k0, .oai = o + 6 * BOND_BLOCK - k0,
             .oaj = o + 7 * BOND_BLOCK - k0,
+            .su2 = strain2 != NULL ? su2 : NULL, .sfs2 = strain2 != NULL ? sfs2 : NULL,
             .kn = d->cfg.kn_n_per_m, .ksdt = d->cfg.ks_n_per_m * d->dt, .hdt = 0.5 * d->dt,
         };
         const size_t q0 = d->nbrk;
@@ -310,10 +350,19 @@ __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d)
             tz[cur] += stz;
         }
     }
+    if (strain2 != NULL) {
+        double u2 = 0.0, fs2 = 0.0;
+        for (unsigned l = 0; l < 8; l++) {
+            u2 += su2[l];
+            fs2 += sfs2[l];
+        }
+        *strain2 += kn * u2 + fs2 / ks;
+    }
 }
 
-__attribute__((noinline)) void dem_force_bonds_parallel(dem_t *d)
+__attribute__((noinline)) void dem_force_bonds_parallel(dem_t *d, double *strain2)
 {
+    double e = strain2 != NULL ? *strain2 : 0.0;
     dem_pairs_t *b = &d->bonds;
     const double kn = d->cfg.kn_n_per_m, ks = d->cfg.ks_n_per_m, mu = d->cfg.friction;
     const double knb = d->cfg.pb_kn_pa_per_m, ksb = d->cfg.pb_ks_pa_per_m;
@@ -352,7 +401,8 @@ __attribute__((noinline)) void dem_force_bonds_parallel(dem_t *d)
         vz_ += om * c_z;                                                                           \
     } while (0)
         /* The bond. */
-        double fnb = knb * A * (dist - b->rest[k]);
+        const double u = dist - b->rest[k];
+        double fnb = knb * A * u;
         double pfx = b->pfx[k], pfy = b->pfy[k], pfz = b->pfz[k];
         CARRY(pfx, pfy, pfz);
         pfx += ksb * A * utx;
@@ -380,10 +430,17 @@ __attribute__((noinline)) void dem_force_bonds_parallel(dem_t *d)
 #undef CARRY
         double pf2 = pfx * pfx + pfy * pfy + pfz * pfz, mb2 = mbx * mbx + mby * mby + mbz * mbz;
         double sigma = fnb / A + sqrt(mb2) * R / I, tau = sqrt(pf2) / A + fabs(mt) * R / J;
+        const double fc2 = fcx * fcx + fcy * fcy + fcz * fcz;
         if (sigma >= b->sn[k] || tau >= b->ss[k]) {
             note_break(d, k, sigma >= b->sn[k] ? 1 : 2);
             fnb = pfx = pfy = pfz = mbx = mby = mbz = mt = 0.0;
             pf2 = mb2 = 0.0;
+            if (strain2 != NULL && u < 0.0) /* a contact now */
+                e += kn * u * u + fc2 / ks;
+        } else if (strain2 != NULL) {
+            e += knb * A * u * u + pf2 / (ksb * A) + mb2 / (knb * I) + mt * mt / (ksb * J);
+            if (u < 0.0)
+                e += kn * u * u + fc2 / ks;
         }
         b->pfx[k] = pfx;
         b->pfy[k] = pfy;
@@ -412,10 +469,13 @@ __attribute__((noinline)) void dem_force_bonds_parallel(dem_t *d)
         d->ty[j] += aj * qy - My;
         d->tz[j] += aj * qz - Mz;
     }
+    if (strain2 != NULL)
+        *strain2 = e;
 }
 
-__attribute__((noinline)) void dem_force_contacts(dem_t *d, dem_pairs_t *p)
+__attribute__((noinline)) void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2)
 {
+    double e = strain2 != NULL ? *strain2 : 0.0;
     const double kn = d->cfg.kn_n_per_m, ks = d->cfg.ks_n_per_m, mu = d->cfg.friction;
     const double dt = d->dt, ksdt = ks * dt, hdt = 0.5 * dt;
     const double *restrict x = d->x, *restrict y = d->y, *restrict z = d->z;
@@ -452,6 +512,9 @@ __attribute__((noinline)) void dem_force_contacts(dem_t *d, dem_pairs_t *p)
         fsy += om * cy + ksdt * (vry - vn * ny);
         fsz += om * cz + ksdt * (vrz - vn * nz);
         unbonded(mu, &fn, &fsx, &fsy, &fsz);
+        const double u = dist - rest;
+        if (strain2 != NULL && u < 0.0)
+            e += kn * u * u + (fsx * fsx + fsy * fsy + fsz * fsz) / ks;
         p->fsx[k] = fsx;
         p->fsy[k] = fsy;
         p->fsz[k] = fsz;
@@ -471,4 +534,6 @@ __attribute__((noinline)) void dem_force_contacts(dem_t *d, dem_pairs_t *p)
         d->tz[j] += aj * qz;
     }
     d->contacts += touching;
+    if (strain2 != NULL)
+        *strain2 = e;
 }

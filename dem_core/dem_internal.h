@@ -72,6 +72,8 @@ struct dem {
     uint64_t steps;
     dem_energy_t energy;
     double *scratch;          /* bond pass outputs: 8 per bond */
+    double strain_next_j;     /* strain energy found by the last force pass that was asked */
+    double strain_lanes[16];  /* its sums of u^2 and fs^2 over the contact bonds, by lane */
     bool simd;                /* the bond pass may use AVX-512 */
     /* scratch for breaks found in one step */
     uint32_t *brk_idx;
@@ -82,10 +84,12 @@ struct dem {
 /* dem_neigh.c: (re)builds the Verlet list of unbonded candidate pairs. */
 int dem_neigh_build(dem_t *d);
 
-/* dem_force.c: forces and torques of every pair of a list added into f/t. */
-void dem_force_bonds_contact(dem_t *d);
-void dem_force_bonds_parallel(dem_t *d);
-void dem_force_contacts(dem_t *d, dem_pairs_t *p);
+/* dem_force.c: forces and torques of every pair of a list added into f/t.
+ * Where strain2 is not NULL, each pair's twice elastic energy (as strain_energy
+ * in dem.c counts it, after this step's breaks) is added to *strain2. */
+void dem_force_bonds_contact(dem_t *d, double *strain2);
+void dem_force_bonds_parallel(dem_t *d, double *strain2);
+void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2);
 /* 1 when the bond pass can use AVX-512 on this processor. */
 int dem_force_simd_available(void);
 

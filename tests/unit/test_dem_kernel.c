@@ -31,6 +31,12 @@ static void simd_and_plain_c_agree_to_the_bit(void **state)
         double fa = dem_specimen_pull(a, t * 25e-6, 1e-3);
         double fb = dem_specimen_pull(b, t * 25e-6, 1e-3);
         assert_memory_equal(&fa, &fb, sizeof fa);
+        dem_energy_t ea, eb; /* summed by both passes, breaking bonds included */
+        dem_energy(dem_specimen_model(a), &ea);
+        dem_energy(dem_specimen_model(b), &eb);
+        assert_true(ea.strain_j > 0.0);
+        assert_memory_equal(&ea.strain_j, &eb.strain_j, sizeof ea.strain_j);
+        assert_memory_equal(&ea.kinetic_j, &eb.kinetic_j, sizeof ea.kinetic_j);
     }
     dem_stats_t sa, sb;
     dem_stats(dem_specimen_model(a), &sa);

@@ -281,6 +281,51 @@ static void internal_forces_sum_to_zero(void **state)
     }
 }
 
+/* The strain energy a step reports is summed by the force pass of the step
+ * before it (dem_step with more than one step), or counted by a pass of its
+ * own (a single step): both must give the same energy, bonds breaking and
+ * contacts closing included, for both bond models. */
+static void strain_energy_from_the_force_pass(void **state)
+{
+    (void)state;
+    const dem_bond_model_t models[2] = { DEM_BOND_CONTACT, DEM_BOND_PARALLEL };
+    for (int m = 0; m < 2; m++) {
+        lattice_t l = jittered_block(6, 0.2);
+        dem_config_t c = dem_config_default();
+        c.bond_model = models[m];
+        c.bond_gap = 0.3;
+        c.nbond_n = c.sbond_n = 0.2;                       /* weak enough to break */
+        c.pb_sigma_pa = c.pb_tau_pa = 3e5;
+        dem_t *fused = build(&c, &l), *apart = build(&c, &l);
+        random_motion(fused, l.n, 1.0, 2000.0);
+        random_motion(apart, l.n, 1.0, 2000.0);
+        double worst = 0.0;
+        for (int round = 0; round < 40; round++) {
+            dem_step(fused, 5, true);
+            dem_step(apart, 4, false);
+            dem_step(apart, 1, true);
+            dem_energy_t ef, ea;
+            dem_energy(fused, &ef);
+            dem_energy(apart, &ea);
+            assert_true(ea.strain_j > 0.0);
+            double rel = fabs(ef.strain_j - ea.strain_j) / ea.strain_j;
+            worst = rel > worst ? rel : worst;
+            assert_true(ef.kinetic_j == ea.kinetic_j); /* the same motion, bit for bit */
+        }
+        dem_stats_t sf, sa;
+        dem_stats(fused, &sf);
+        dem_stats(apart, &sa);
+        print_message("model %d: %zu of %zu bonds broken, %zu contacts; worst relative "
+                      "difference %.2e\n", m, sf.bonds_broken, sf.bonds_made, sf.contacts, worst);
+        assert_int_equal(sf.bonds_broken, sa.bonds_broken);
+        assert_true(sf.bonds_broken > 0 && sf.bonds_broken < sf.bonds_made);
+        assert_true(worst < 1e-12); /* the same terms, summed in another order */
+        dem_destroy(fused);
+        dem_destroy(apart);
+        lattice_free(&l);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -288,6 +333,7 @@ int main(void)
         cmocka_unit_test(triangular_sheet_modulus_and_poisson_ratio),
         cmocka_unit_test(energy_is_conserved_without_damping),
         cmocka_unit_test(internal_forces_sum_to_zero),
+        cmocka_unit_test(strain_energy_from_the_force_pass),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
