@@ -343,6 +343,8 @@ static int make_bonds(dem_t *d, uint64_t seed)
         d->adj_start[i + 1] += d->adj_start[i];
     for (size_t k = 0; k < b->n; k++)
         d->adj[k] = b->j[k]; /* sorted by i already, so position k is its slot */
+    if (kind == DEM_PAIRS_BOND)
+        dem_force_order_bonds(d);
     d->scratch = malloc(8 * 512 * sizeof *d->scratch); /* one bond block's pass-1 output */
     d->brk_cap = b->n + 1;
     d->brk_idx = malloc(d->brk_cap * sizeof *d->brk_idx);

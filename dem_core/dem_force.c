@@ -13,6 +13,7 @@
  * points, tangential part, times dt) adds ks times itself. The normal force is
  * total, kn (d - rest), so it is exactly the gradient of 1/2 kn (d - rest)^2. */
 #include <math.h>           /* sqrt, fabs */
+#include <string.h>         /* memcpy */
 #include "dem_internal.h"   /* struct dem, dem_pairs_t */
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>      /* AVX-512 intrinsics for the bond pass */
@@ -273,6 +274,56 @@ static void unbond_flagged(dem_t *d, const bond_pass_t *a, size_t q0)
 /* Bonds go through both passes a block at a time, so that pass 1's output is
  * still in the first-level cache when pass 2 reads it. */
 #define BOND_BLOCK 512
+
+/* Applies perm (new position -> old, within [k0, k0 + n)) to one array. */
+static void permute_f64(double *a, size_t k0, const uint16_t *perm, size_t n)
+{
+    double t[BOND_BLOCK];
+    for (size_t q = 0; q < n; q++)
+        t[q] = a[k0 + perm[q]];
+    memcpy(a + k0, t, n * sizeof *t);
+}
+
+static void permute_u32(uint32_t *a, size_t k0, const uint16_t *perm, size_t n)
+{
+    uint32_t t[BOND_BLOCK];
+    for (size_t q = 0; q < n; q++)
+        t[q] = a[k0 + perm[q]];
+    memcpy(a + k0, t, n * sizeof *t);
+}
+
+void dem_force_order_bonds(dem_t *d)
+{
+    dem_pairs_t *b = &d->bonds;
+    for (size_t k0 = 0; k0 < b->n; k0 += BOND_BLOCK) {
+        const size_t n = b->n - k0 < BOND_BLOCK ? b->n - k0 : BOND_BLOCK;
+        /* The block's runs of one i (the bonds come sorted by i), then their
+         * bonds run by run, shortest runs first, in i order within a length. */
+        uint16_t start[BOND_BLOCK], len[BOND_BLOCK], perm[BOND_BLOCK];
+        size_t nruns = 0, longest = 0;
+        for (size_t q = 0; q < n;) {
+            size_t e = q + 1;
+            while (e < n && b->i[k0 + e] == b->i[k0 + q])
+                e++;
+            start[nruns] = (uint16_t)q;
+            len[nruns++] = (uint16_t)(e - q);
+            longest = e - q > longest ? e - q : longest;
+            q = e;
+        }
+        size_t w = 0;
+        for (size_t l = 1; l <= longest; l++)
+            for (size_t r = 0; r < nruns; r++)
+                if (len[r] == l)
+                    for (size_t q = 0; q < l; q++)
+                        perm[w++] = (uint16_t)(start[r] + q);
+        double *const f64[] = { b->rest, b->lever, b->fsx, b->fsy, b->fsz, b->sn, b->ss };
+        for (size_t a = 0; a < sizeof f64 / sizeof f64[0]; a++)
+            permute_f64(f64[a], k0, perm, n);
+        permute_u32(b->i, k0, perm, n);
+        permute_u32(b->j, k0, perm, n);
+        permute_u32(b->id, k0, perm, n);
+    }
+}
 
 __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2)
 {

@@ -90,6 +90,9 @@ int dem_neigh_build(dem_t *d);
 void dem_force_bonds_contact(dem_t *d, double *strain2);
 void dem_force_bonds_parallel(dem_t *d, double *strain2);
 void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2);
+/* Orders the contact bonds, sorted by i, for the bond pass: within each block
+ * of the pass, i's runs grouped by their length (each bond keeps its fields). */
+void dem_force_order_bonds(dem_t *d);
 /* 1 when the bond pass can use AVX-512 on this processor. */
 int dem_force_simd_available(void);
 
