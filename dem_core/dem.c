@@ -163,7 +163,7 @@ void dem_destroy(dem_t *d)
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++)
         free(arrays[k]);
     free(d->dref_w);
-    free(d->vold);
+    free(d->ke_term);
     free(d->group);
     free(d->orig);
     free(d->slot);
@@ -403,9 +403,9 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
     d->mark = calloc(n, sizeof *d->mark);
     d->kin_live = calloc(n, sizeof *d->kin_live);
     d->dref_w = calloc(n, sizeof *d->dref_w); /* 0: damping from rest until told */
-    d->vold = calloc(6 * n, sizeof *d->vold);
+    d->ke_term = calloc(n, sizeof *d->ke_term);
     if (!d->group || !d->orig || !d->slot || !d->nbond || !d->mark || !d->kin_live ||
-        !d->dref_w || !d->vold)
+        !d->dref_w || !d->ke_term)
         goto oom;
     /* Free particles first, then each group's members; input order within each. */
     size_t at = 0;
@@ -637,18 +637,23 @@ static inline double kick(double f, double v, double inv, double dt, double alph
 #define DEM_CLONES
 #endif
 
+/* The particle arrays of kick_drift, as parameters (GCC takes restrict from those). */
+#define KICK_PARAMS                                                                                \
+    double *restrict x, double *restrict y, double *restrict z, double *restrict vx,               \
+        double *restrict vy, double *restrict vz, double *restrict wx, double *restrict wy,        \
+        double *restrict wz, double *restrict fx, double *restrict fy, double *restrict fz,        \
+        double *restrict tx, double *restrict ty, double *restrict tz, const double *restrict im,  \
+        const double *restrict ii, const double *restrict rw
+#define KICK_ARGS x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, im, ii, rw
+
 /* Kick and drift of the free particles [0, n) with local damping about the
  * reference velocity ra + w rd; the forces, used, are cleared for the next
- * step's sums (one pass instead of two). Returns the largest speed squared. */
-DEM_CLONES static double kick_drift(size_t n, double dt, double alpha,
-                                    double *restrict x, double *restrict y, double *restrict z,
-                                    double *restrict vx, double *restrict vy, double *restrict vz,
-                                    double *restrict wx, double *restrict wy, double *restrict wz,
-                                    double *restrict fx, double *restrict fy,
-                                    double *restrict fz, double *restrict tx,
-                                    double *restrict ty, double *restrict tz,
-                                    const double *restrict im, const double *restrict ii,
-                                    const double *restrict rw, const double ra[3], const double rd[3])
+ * step's sums (one pass instead of two). Returns the largest speed squared.
+ * With energy, each particle's m v(n-1/2).v(n+1/2) (translation and rotation)
+ * goes to ke[i]: the kinetic energy's terms, from the one pass. */
+__attribute__((always_inline)) static inline double
+kick_drift_body(size_t n, double dt, double alpha, KICK_PARAMS, const double ra[3],
+                const double rd[3], double *restrict ke, const bool energy)
 {
     const double ra0 = ra[0], ra1 = ra[1], ra2 = ra[2], rd0 = rd[0], rd1 = rd[1], rd2 = rd[2];
     /* The largest v^2 as the largest bit pattern: for doubles >= 0 the order is the
@@ -660,9 +665,15 @@ DEM_CLONES static double kick_drift(size_t n, double dt, double alpha,
         const double nvx = rx + kick(fx[i], vx[i] - rx, im[i], dt, alpha);
         const double nvy = ry + kick(fy[i], vy[i] - ry, im[i], dt, alpha);
         const double nvz = rz + kick(fz[i], vz[i] - rz, im[i], dt, alpha);
-        wx[i] = kick(tx[i], wx[i], ii[i], dt, alpha);
-        wy[i] = kick(ty[i], wy[i], ii[i], dt, alpha);
-        wz[i] = kick(tz[i], wz[i], ii[i], dt, alpha);
+        const double nwx = kick(tx[i], wx[i], ii[i], dt, alpha);
+        const double nwy = kick(ty[i], wy[i], ii[i], dt, alpha);
+        const double nwz = kick(tz[i], wz[i], ii[i], dt, alpha);
+        if (energy)
+            ke[i] = (vx[i] * nvx + vy[i] * nvy + vz[i] * nvz) / im[i] +
+                    (wx[i] * nwx + wy[i] * nwy + wz[i] * nwz) / ii[i];
+        wx[i] = nwx;
+        wy[i] = nwy;
+        wz[i] = nwz;
         fx[i] = fy[i] = fz[i] = tx[i] = ty[i] = tz[i] = 0.0;
         vx[i] = nvx;
         vy[i] = nvy;
@@ -680,6 +691,20 @@ DEM_CLONES static double kick_drift(size_t n, double dt, double alpha,
     return vmax2;
 }
 
+/* Two copies, so that the steps without the energy have no test in their loop. */
+DEM_CLONES static double kick_drift(size_t n, double dt, double alpha, KICK_PARAMS,
+                                    const double ra[3], const double rd[3])
+{
+    return kick_drift_body(n, dt, alpha, KICK_ARGS, ra, rd, NULL, false);
+}
+
+DEM_CLONES static double kick_drift_energy(size_t n, double dt, double alpha, KICK_PARAMS,
+                                           const double ra[3], const double rd[3],
+                                           double *restrict ke)
+{
+    return kick_drift_body(n, dt, alpha, KICK_ARGS, ra, rd, ke, true);
+}
+
 /* Kick and drift of everything free, the group members following their
  * groups. Returns the largest speed (for the list's travel bound). */
 __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
@@ -692,27 +717,19 @@ __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
             rd[k] = d->gv[d->dref_b][k] - ra[k];
         }
     }
-    if (energy) /* keep v(n-1/2) for the kinetic energy below */
-        for (size_t i = 0; i < nf; i++) {
-            d->vold[6 * i] = d->vx[i];
-            d->vold[6 * i + 1] = d->vy[i];
-            d->vold[6 * i + 2] = d->vz[i];
-            d->vold[6 * i + 3] = d->wx[i];
-            d->vold[6 * i + 4] = d->wy[i];
-            d->vold[6 * i + 5] = d->wz[i];
-        }
-    double vmax2 = kick_drift(nf, d->dt, d->cfg.damping, d->x, d->y, d->z, d->vx, d->vy, d->vz,
-                              d->wx, d->wy, d->wz, d->fx, d->fy, d->fz, d->tx, d->ty, d->tz,
-                              d->inv_m, d->inv_i, d->dref_w, ra, rd);
+#define PARTICLE_ARRAYS                                                                            \
+    d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz, d->fx, d->fy, d->fz, d->tx, d->ty, \
+        d->tz, d->inv_m, d->inv_i, d->dref_w
+    const double dt = d->dt, alpha = d->cfg.damping;
+    double vmax2 = energy ? kick_drift_energy(nf, dt, alpha, PARTICLE_ARRAYS, ra, rd, d->ke_term)
+                          : kick_drift(nf, dt, alpha, PARTICLE_ARRAYS, ra, rd);
+#undef PARTICLE_ARRAYS
     if (energy) {
         /* 1/2 m v(n-1/2).v(n+1/2): the leapfrog's own kinetic energy at step n,
          * which it conserves exactly for linear springs. */
         double ke = 0.0;
-        for (size_t i = 0; i < nf; i++) {
-            const double *o = d->vold + 6 * i;
-            ke += (o[0] * d->vx[i] + o[1] * d->vy[i] + o[2] * d->vz[i]) / d->inv_m[i] +
-                  (o[3] * d->wx[i] + o[4] * d->wy[i] + o[5] * d->wz[i]) / d->inv_i[i];
-        }
+        for (size_t i = 0; i < nf; i++)
+            ke += d->ke_term[i];
         d->energy.kinetic_j = 0.5 * ke;
         d->energy.kinetic_real_j = 0.5 * ke / d->cfg.mass_scale;
     }

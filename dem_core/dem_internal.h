@@ -45,7 +45,7 @@ struct dem {
     uint32_t *orig, *slot;    /* internal -> caller id, caller id -> internal */
     uint16_t *nbond;          /* intact bonds per particle */
     double *dref_w;           /* damping reference weight per free particle (0: from rest) */
-    double *vold;             /* scratch: v and spin before a kick, 6 per particle */
+    double *ke_term;          /* scratch: each free particle's kinetic energy term */
     int dref_a, dref_b;       /* its two groups */
     uint8_t *mark;            /* scratch, one per particle */
     /* group members that touch the free ones (moved every step) */
