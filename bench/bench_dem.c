@@ -13,9 +13,10 @@
  * console in lockstep (dem_*_realtime_factor): machine seconds per wall second.
  * The issue's three names (dem_particle_steps_per_s, dem_bonds_per_s,
  * dem_realtime_factor) repeat the default specimen's figures. Then the cost per
- * step at 1 000 to 107 000 particles, the ratios for ten times the particles,
- * and callgrind's instructions per step. One core: nothing here is threaded. --once-default runs one
- * whole-machine test of the default specimen and prints its ticks (callgrind). */
+ * step at 1 000 to 107 000 particles, the ratios for ten times the particles
+ * (raw, and per exactly ten times), and callgrind's instructions per step. One
+ * core: nothing here is threaded. --once-default runs one whole-machine test of
+ * the default specimen and prints its ticks (callgrind). */
 #include <stdio.h>                    /* printf, popen */
 #include <stdlib.h>                   /* qsort, exit, atol, system */
 #include <string.h>                   /* strcmp, strcpy */
@@ -305,7 +306,6 @@ static void scaling(void)
         us[k] = median(per, 5) * 1e6;
         n[k] = (double)st.particles;
         nb[k] = (double)st.bonds_intact;
-        nb[k] = (double)st.bonds_intact;
         printf("bench: dem_%s_particles %zu particles\n", sizes[k].name, st.particles);
         printf("bench: dem_%s_us_per_step %.1f us\n", sizes[k].name, us[k]);
         printf("bench: dem_%s_ns_per_particle_step %.3g ns\n", sizes[k].name, 1e3 * us[k] / n[k]);
@@ -313,15 +313,24 @@ static void scaling(void)
         printf("bench: dem_%s_build_s %.2f s\n", sizes[k].name, build);
         dem_specimen_destroy(s);
     }
-    /* Ten times the particles: the issue allows at most 12 times the time. */
-    printf("bench: dem_cost_ratio_10x_finer %.2f x\n", us[3] / us[2]);
-    printf("bench: dem_particle_ratio_10x_finer %.2f x\n", n[3] / n[2]);
-    printf("bench: dem_bond_ratio_10x_finer %.2f x\n", nb[3] / nb[2]);
-    printf("bench: dem_cost_ratio_10x_bigger %.2f x\n", us[4] / us[2]);
-    printf("bench: dem_particle_ratio_10x_bigger %.2f x\n", n[4] / n[2]);
-    /* Both beyond the 1 MB second-level cache: 10 700 against 107 000 spheres. */
-    printf("bench: dem_cost_ratio_10x_bigger_out_of_l2 %.2f x\n", us[6] / us[5]);
-    printf("bench: dem_particle_ratio_10x_bigger_out_of_l2 %.2f x\n", n[6] / n[5]);
+    /* Ten times the particles: the issue allows at most 12 times the time. Each
+     * pair's raw ratio, its particle ratio, and the ratio per exactly ten times
+     * the particles (raw * 10 / particle ratio: the pairs are only about 10x). */
+    static const struct { const char *name; int small, big; } pairs[] = {
+        { "10x_finer", 2, 3 },
+        { "10x_bigger", 2, 4 },
+        { "10x_bigger_out_of_l2", 5, 6 }, /* both beyond the 1 MB second-level cache */
+    };
+    for (size_t p = 0; p < sizeof pairs / sizeof pairs[0]; p++) {
+        const double cost = us[pairs[p].big] / us[pairs[p].small];
+        const double parts = n[pairs[p].big] / n[pairs[p].small];
+        printf("bench: dem_cost_ratio_%s %.2f x\n", pairs[p].name, cost);
+        printf("bench: dem_particle_ratio_%s %.2f x\n", pairs[p].name, parts);
+        printf("bench: dem_bond_ratio_%s %.2f x\n", pairs[p].name,
+               nb[pairs[p].big] / nb[pairs[p].small]);
+        printf("bench: dem_cost_ratio_%s_per_10x_particles %.2f x\n", pairs[p].name,
+               cost * 10.0 / parts);
+    }
 }
 
 int main(int argc, char **argv)

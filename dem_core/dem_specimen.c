@@ -138,18 +138,40 @@ static bool grips_joined(dem_specimen_t *s)
     return uf_find(p, (uint32_t)d->gstart[0]) == uf_find(p, (uint32_t)d->gstart[1]);
 }
 
+/* How far a broken bond's ends are now beyond its length when it was made. */
+static double opening_m(const dem_t *d, size_t k)
+{
+    const uint32_t i = d->broken.i[k], j = d->broken.j[k];
+    const double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
+    return sqrt(ex * ex + ey * ey + ez * ez) - d->broken.rest[k];
+}
+
 /* The crack: broken bonds [from, now) in the order they broke, or, once the
  * grips have parted (uf holds the clusters), those whose two ends lie on
- * different sides; their mean x and spread along x. */
+ * different sides; their mean x and spread along x. Where the force fell with
+ * the grips still joined (a ligament left) and no bond broke after the peak (the
+ * crack ran within the peak's tick), it is the broken bonds that have opened:
+ * more than a quarter of the widest opening (the damage elsewhere opens by
+ * microns, the crack by the released stretch of the fragments). */
 static void locate_fracture(dem_specimen_t *s, size_t from, bool parted)
 {
     const dem_t *d = s->d;
     uint32_t *p = s->uf, left = parted ? uf_find(p, (uint32_t)d->gstart[0]) : 0;
+    double widest_m = 0.0;
+    if (!parted && from >= d->broken.n) {
+        for (size_t k = 0; k < d->broken.n; k++) {
+            const double o = opening_m(d, k);
+            widest_m = o > widest_m ? o : widest_m;
+        }
+        from = 0;
+    }
     double sum = 0.0, sum2 = 0.0;
     size_t n = 0;
     for (size_t k = parted ? 0 : from; k < d->broken.n; k++) {
         uint32_t i = d->broken.i[k], j = d->broken.j[k];
         if (parted && (uf_find(p, i) == left) == (uf_find(p, j) == left))
+            continue;
+        if (widest_m > 0.0 && opening_m(d, k) < 0.25 * widest_m)
             continue;
         double x = 0.5 * (d->x[i] + d->x[j]);
         sum += x;

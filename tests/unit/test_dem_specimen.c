@@ -78,7 +78,9 @@ static void model1_peak_is_the_papers_and_the_curve_has_its_shape(void **state)
 {
     (void)state;
     dumbbell_t g = dumbbell_default();
-    for (uint64_t seed = 1; seed <= 3; seed++) {
+    /* Seed 4 leaves a ligament: the force falls with the grips still joined and
+     * no bond broken after the peak, so its crack is found by the opened bonds. */
+    for (uint64_t seed = 1; seed <= 4; seed++) {
         dem_specimen_config_t c;
         char err[256];
         assert_int_equal(dem_specimen_preset("model1", &c, err, sizeof err), 0);
