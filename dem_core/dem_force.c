@@ -292,6 +292,12 @@ static void permute_u32(uint32_t *a, size_t k0, const uint16_t *perm, size_t n)
     memcpy(a + k0, t, n * sizeof *t);
 }
 
+/* Pass 2 asks at each bond whether it starts a new i. Sorted by i, the answers
+ * follow the packing: the branch predictor learns their whole pattern for a
+ * model of a few thousand spheres (it repeats every step) but not for fifty
+ * thousand, which then mispredicts about one run in three. Grouped by run
+ * length, the answers repeat with the run's length as period, which it follows
+ * at any size (docs/dem.md, "Cost against size"). */
 void dem_force_order_bonds(dem_t *d)
 {
     dem_pairs_t *b = &d->bonds;
@@ -359,8 +365,10 @@ __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2
         if (d->nbrk > q0)
             unbond_flagged(d, &a, q0);
         /* Pass 2: F on i, -F on j; n x fs times each side's lever arm on both.
-         * Bonds come sorted by i, so i's share is summed in registers over its
-         * run and stored once (j > i, so no j of the run is this i). */
+         * Bonds come in runs of one i (dem_force_order_bonds), so i's share is
+         * summed in registers over its run and stored once (j > i, so no j of
+         * the run is this i). A bond moved by a break's swap-remove is a run of
+         * its own: any order gives the right sums. */
         double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
         double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
         uint32_t cur = b->i[k0];
