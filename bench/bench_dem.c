@@ -13,8 +13,8 @@
  * console in lockstep (dem_*_realtime_factor): machine seconds per wall second.
  * The issue's three names (dem_particle_steps_per_s, dem_bonds_per_s,
  * dem_realtime_factor) repeat the default specimen's figures. Then the cost per
- * step at 1 000 to 107 000 particles, the ratios for ten times the particles
- * (raw, and per exactly ten times), and callgrind's instructions per step. One
+ * step at 1 000 to 107 000 particles, the ratios for ten times the particles,
+ * and callgrind's instructions per step. One
  * core: nothing here is threaded. --once-default runs one whole-machine test of
  * the default specimen and prints its ticks (callgrind). */
 #include <stdio.h>                    /* printf, popen */
@@ -210,7 +210,7 @@ static const spec_t sizes[] = {
     { "1k", 0.55, 0.60, 0.58, 0 },
     { "2k", 0.43, 0.50, 0.51, 0 },
     { "5k", 0.33, 0.37, 0.50, 0 },
-    { "55k", 0.15, 0.17, 0.50, 0 },
+    { "53k_finer", 0.1523, 0.1726, 0.50, 0 }, /* radii for ten times 5k's spheres */
     { "53k_big", 0.33, 0.37, 0.50, 3.16227766 },
     { "11k_big", 0.33, 0.37, 0.50, 1.41421356 },
     { "106k_big", 0.33, 0.37, 0.50, 4.47213595 },
@@ -280,7 +280,7 @@ static void instructions(const char *self)
     printf("bench: dem_instruction_ratio_10x_bigger %.2f x\n", per[1] / per[0]);
 }
 
-/* Cost per step against the particle count: 1 000 to 55 000 spheres in the
+/* Cost per step against the particle count: 1 000 to 53 000 spheres in the
  * paper's dumb-bell (finer spheres: more layers across the 2 mm, so more bonds
  * per sphere), and 5 300 against 53 000 spheres of the same size in a dumb-bell
  * ten times the area (the same packing, so the same bonds per sphere: the
@@ -315,9 +315,7 @@ static void scaling(void)
         printf("bench: dem_%s_build_s %.2f s\n", sizes[k].name, build);
         dem_specimen_destroy(s);
     }
-    /* Ten times the particles: the issue allows at most 12 times the time. Each
-     * pair's raw ratio, its particle ratio, and the ratio per exactly ten times
-     * the particles (raw * 10 / particle ratio: the pairs are only about 10x). */
+    /* Ten times the particles: the issue allows at most 12 times the time. */
     static const struct { const char *name; int small, big; } pairs[] = {
         { "10x_finer", 2, 3 },
         { "10x_bigger", 2, 4 },
@@ -330,8 +328,6 @@ static void scaling(void)
         printf("bench: dem_particle_ratio_%s %.2f x\n", pairs[p].name, parts);
         printf("bench: dem_bond_ratio_%s %.2f x\n", pairs[p].name,
                nb[pairs[p].big] / nb[pairs[p].small]);
-        printf("bench: dem_cost_ratio_%s_per_10x_particles %.2f x\n", pairs[p].name,
-               cost * 10.0 / parts);
     }
 }
 

@@ -343,7 +343,7 @@ static int make_bonds(dem_t *d, uint64_t seed)
         d->adj_start[i + 1] += d->adj_start[i];
     for (size_t k = 0; k < b->n; k++)
         d->adj[k] = b->j[k]; /* sorted by i already, so position k is its slot */
-    if (kind == DEM_PAIRS_BOND)
+    if (kind == DEM_PAIRS_BOND) /* the contact-bond pass sums runs; the parallel one does not */
         dem_force_order_bonds(d);
     d->scratch = malloc(8 * 512 * sizeof *d->scratch); /* one bond block's pass-1 output */
     d->brk_cap = b->n + 1;
