@@ -175,6 +175,7 @@ void dem_destroy(dem_t *d)
     free(d->brk_idx);
     free(d->brk_mode);
     free(d->scratch);
+    free(d->ps);
     dem_pairs_reserve(&d->bonds, 0, -1);
     dem_pairs_reserve(&d->broken, 0, -1);
     dem_pairs_reserve(&d->nbr, 0, -1);
@@ -402,9 +403,10 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
     d->nbond = calloc(n, sizeof *d->nbond);
     d->mark = calloc(n, sizeof *d->mark);
     d->kin_live = calloc(n, sizeof *d->kin_live);
+    d->ps = aligned_alloc(64, DEM_PS_STRIDE * sizeof(double) * (n ? n : 1));
     d->dref_w = calloc(n, sizeof *d->dref_w); /* 0: damping from rest until told */
     d->ke_term = calloc(n, sizeof *d->ke_term);
-    if (!d->group || !d->orig || !d->slot || !d->nbond || !d->mark || !d->kin_live ||
+    if (!d->group || !d->orig || !d->slot || !d->nbond || !d->mark || !d->kin_live || !d->ps ||
         !d->dref_w || !d->ke_term)
         goto oom;
     /* Free particles first, then each group's members; input order within each. */
@@ -451,6 +453,7 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
     apply_mass_scale(d);
     if (dem_neigh_build(d) != 0)
         goto oom;
+    dem_force_records(d, 0, d->nfree); /* after this, each kick-drift writes them */
     compute_forces(d, false); /* zero but for packing contacts */
     return d;
 oom:
@@ -646,20 +649,20 @@ static inline double kick(double f, double v, double inv, double dt, double alph
         const double *restrict ii, const double *restrict rw
 #define KICK_ARGS x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, im, ii, rw
 
-/* Kick and drift of the free particles [0, n) with local damping about the
+/* Kick and drift of the free particles [i0, i1) with local damping about the
  * reference velocity ra + w rd; the forces, used, are cleared for the next
  * step's sums (one pass instead of two). Returns the largest speed squared.
  * With energy, each particle's m v(n-1/2).v(n+1/2) (translation and rotation)
  * goes to ke[i]: the kinetic energy's terms, from the one pass. */
 __attribute__((always_inline)) static inline double
-kick_drift_body(size_t n, double dt, double alpha, KICK_PARAMS, const double ra[3],
+kick_drift_body(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS, const double ra[3],
                 const double rd[3], double *restrict ke, const bool energy)
 {
     const double ra0 = ra[0], ra1 = ra[1], ra2 = ra[2], rd0 = rd[0], rd1 = rd[1], rd2 = rd[2];
     /* The largest v^2 as the largest bit pattern: for doubles >= 0 the order is the
      * same, and an integer maximum is a reduction the vectoriser takes. */
     uint64_t vmax2_bits = 0;
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = i0; i < i1; i++) {
         const double w = rw[i];
         const double rx = ra0 + w * rd0, ry = ra1 + w * rd1, rz = ra2 + w * rd2;
         const double nvx = rx + kick(fx[i], vx[i] - rx, im[i], dt, alpha);
@@ -692,18 +695,22 @@ kick_drift_body(size_t n, double dt, double alpha, KICK_PARAMS, const double ra[
 }
 
 /* Two copies, so that the steps without the energy have no test in their loop. */
-DEM_CLONES static double kick_drift(size_t n, double dt, double alpha, KICK_PARAMS,
+DEM_CLONES static double kick_drift(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS,
                                     const double ra[3], const double rd[3])
 {
-    return kick_drift_body(n, dt, alpha, KICK_ARGS, ra, rd, NULL, false);
+    return kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, NULL, false);
 }
 
-DEM_CLONES static double kick_drift_energy(size_t n, double dt, double alpha, KICK_PARAMS,
-                                           const double ra[3], const double rd[3],
+DEM_CLONES static double kick_drift_energy(size_t i0, size_t i1, double dt, double alpha,
+                                           KICK_PARAMS, const double ra[3], const double rd[3],
                                            double *restrict ke)
 {
-    return kick_drift_body(n, dt, alpha, KICK_ARGS, ra, rd, ke, true);
+    return kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, ke, true);
 }
+
+/* Spheres per kick-drift chunk: its arrays are still in the first-level cache
+ * when the bond pass's records are written from them. */
+#define KICK_CHUNK 256
 
 /* Kick and drift of everything free, the group members following their
  * groups. Returns the largest speed (for the list's travel bound). */
@@ -721,8 +728,15 @@ __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
     d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz, d->fx, d->fy, d->fz, d->tx, d->ty, \
         d->tz, d->inv_m, d->inv_i, d->dref_w
     const double dt = d->dt, alpha = d->cfg.damping;
-    double vmax2 = energy ? kick_drift_energy(nf, dt, alpha, PARTICLE_ARRAYS, ra, rd, d->ke_term)
-                          : kick_drift(nf, dt, alpha, PARTICLE_ARRAYS, ra, rd);
+    double vmax2 = 0.0;
+    for (size_t c0 = 0; c0 < nf; c0 += KICK_CHUNK) {
+        const size_t c1 = nf - c0 < KICK_CHUNK ? nf : c0 + KICK_CHUNK;
+        const double v2 =
+            energy ? kick_drift_energy(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd, d->ke_term)
+                   : kick_drift(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd);
+        vmax2 = v2 > vmax2 ? v2 : vmax2;
+        dem_force_records(d, c0, c1);
+    }
 #undef PARTICLE_ARRAYS
     if (energy) {
         /* 1/2 m v(n-1/2).v(n+1/2): the leapfrog's own kinetic energy at step n,

@@ -125,6 +125,69 @@ static void bond_pass_c(dem_t *d, const bond_pass_t *a, size_t k0, size_t k1)
 }
 
 #if DEM_AVX512
+/* The vector pass reads each sphere's position, velocity and two of its spin
+ * components from one cache line (d->ps: x y z vx vy vz wx wy), and wz from
+ * its array: eight lines loaded and transposed cost far less than the sixteen
+ * gathers they replace (the pass was bound by gathers; 22 % off a step). The
+ * kick-drift writes the free spheres' records as it goes, the bond pass those
+ * of the group members in touch. */
+
+/* out[c][l] = in[l][c]: an 8 x 8 transpose of doubles. */
+__attribute__((target("avx512f"), always_inline)) static inline void transpose8(const __m512d r[8],
+                                                                               __m512d out[8])
+{
+    const __m512d t0 = _mm512_unpacklo_pd(r[0], r[1]), t1 = _mm512_unpackhi_pd(r[0], r[1]);
+    const __m512d t2 = _mm512_unpacklo_pd(r[2], r[3]), t3 = _mm512_unpackhi_pd(r[2], r[3]);
+    const __m512d t4 = _mm512_unpacklo_pd(r[4], r[5]), t5 = _mm512_unpackhi_pd(r[4], r[5]);
+    const __m512d t6 = _mm512_unpacklo_pd(r[6], r[7]), t7 = _mm512_unpackhi_pd(r[6], r[7]);
+    const __m512i lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+    const __m512i hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+    const __m512d u0 = _mm512_permutex2var_pd(t0, lo, t2), u2 = _mm512_permutex2var_pd(t0, hi, t2);
+    const __m512d u1 = _mm512_permutex2var_pd(t1, lo, t3), u3 = _mm512_permutex2var_pd(t1, hi, t3);
+    const __m512d v0 = _mm512_permutex2var_pd(t4, lo, t6), v2 = _mm512_permutex2var_pd(t4, hi, t6);
+    const __m512d v1 = _mm512_permutex2var_pd(t5, lo, t7), v3 = _mm512_permutex2var_pd(t5, hi, t7);
+    const __m512i a = _mm512_set_epi64(11, 10, 9, 8, 3, 2, 1, 0);
+    const __m512i b = _mm512_set_epi64(15, 14, 13, 12, 7, 6, 5, 4);
+    out[0] = _mm512_permutex2var_pd(u0, a, v0);
+    out[4] = _mm512_permutex2var_pd(u0, b, v0);
+    out[1] = _mm512_permutex2var_pd(u1, a, v1);
+    out[5] = _mm512_permutex2var_pd(u1, b, v1);
+    out[2] = _mm512_permutex2var_pd(u2, a, v2);
+    out[6] = _mm512_permutex2var_pd(u2, b, v2);
+    out[3] = _mm512_permutex2var_pd(u3, a, v3);
+    out[7] = _mm512_permutex2var_pd(u3, b, v3);
+}
+
+/* Lane l of out[0..7] from the first eight doubles of record idx[l]. */
+__attribute__((target("avx512f"), always_inline)) static inline void
+records_to_lanes(const double *ps, const uint32_t *idx, __m512d out[8])
+{
+    __m512d r[8];
+    for (int l = 0; l < 8; l++)
+        r[l] = _mm512_load_pd(ps + DEM_PS_STRIDE * (size_t)idx[l]);
+    transpose8(r, out);
+}
+
+/* Records [i0, i1) from the arrays: eight spheres at a time through the same
+ * transpose, the rest one by one. */
+__attribute__((target("avx512f"))) static void records_from_arrays(dem_t *d, size_t i0, size_t i1)
+{
+    double *restrict ps = d->ps;
+    const double *const src[8] = { d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy };
+    size_t i = i0;
+    for (; i + 8 <= i1; i += 8) {
+        __m512d lanes[8], rec[8];
+        for (int c = 0; c < 8; c++)
+            lanes[c] = _mm512_loadu_pd(src[c] + i);
+        transpose8(lanes, rec);
+        for (int l = 0; l < 8; l++)
+            _mm512_store_pd(ps + DEM_PS_STRIDE * (i + l), rec[l]);
+    }
+    for (; i < i1; i++)
+        for (int c = 0; c < 8; c++)
+            ps[DEM_PS_STRIDE * i + c] = src[c][i];
+}
+
 /* Pass 1, eight bonds at a time; returns where it stopped (the rest is the C pass's). */
 __attribute__((target("avx512f"), always_inline)) static inline size_t
 bond_pass_avx512_body(dem_t *d, const bond_pass_t *a, size_t k0, size_t n, const bool strain)
@@ -146,20 +209,24 @@ bond_pass_avx512_body(dem_t *d, const bond_pass_t *a, size_t k0, size_t n, const
     for (; k + 8 <= n; k += 8) {
         const __m256i I = _mm256_loadu_si256((const __m256i *)(a->bi + k));
         const __m256i J = _mm256_loadu_si256((const __m256i *)(a->bj + k));
-        const __m512d ex = SUB(G(a->x, J), G(a->x, I)), ey = SUB(G(a->y, J), G(a->y, I)),
-                      ez = SUB(G(a->z, J), G(a->z, I));
+        __m512d pi[9], pj[9]; /* x y z vx vy vz wx wy wz of each bond's i and j */
+        records_to_lanes(d->ps, a->bi + k, pi);
+        records_to_lanes(d->ps, a->bj + k, pj);
+        pi[8] = G(a->wz, I);
+        pj[8] = G(a->wz, J);
+        const __m512d ex = SUB(pj[0], pi[0]), ey = SUB(pj[1], pi[1]), ez = SUB(pj[2], pi[2]);
         const __m512d dist = _mm512_sqrt_pd(ADD(ADD(MUL(ex, ex), MUL(ey, ey)), MUL(ez, ez)));
         const __m512d inv = _mm512_div_pd(one, dist);
         const __m512d nx = MUL(ex, inv), ny = MUL(ey, inv), nz = MUL(ez, inv);
         const __m512d ai = MUL(LD(a->lever), dist), aj = SUB(dist, ai);
         const __m512d u = SUB(dist, LD(a->rest)), fn = MUL(kn, u);
-        const __m512d wxi = G(a->wx, I), wyi = G(a->wy, I), wzi = G(a->wz, I);
-        const __m512d wxj = G(a->wx, J), wyj = G(a->wy, J), wzj = G(a->wz, J);
+        const __m512d wxi = pi[6], wyi = pi[7], wzi = pi[8];
+        const __m512d wxj = pj[6], wyj = pj[7], wzj = pj[8];
         const __m512d px = ADD(MUL(ai, wxi), MUL(aj, wxj)), py = ADD(MUL(ai, wyi), MUL(aj, wyj)),
                       pz = ADD(MUL(ai, wzi), MUL(aj, wzj));
-        const __m512d vrx = SUB(SUB(G(a->vx, J), G(a->vx, I)), SUB(MUL(py, nz), MUL(pz, ny)));
-        const __m512d vry = SUB(SUB(G(a->vy, J), G(a->vy, I)), SUB(MUL(pz, nx), MUL(px, nz)));
-        const __m512d vrz = SUB(SUB(G(a->vz, J), G(a->vz, I)), SUB(MUL(px, ny), MUL(py, nx)));
+        const __m512d vrx = SUB(SUB(pj[3], pi[3]), SUB(MUL(py, nz), MUL(pz, ny)));
+        const __m512d vry = SUB(SUB(pj[4], pi[4]), SUB(MUL(pz, nx), MUL(px, nz)));
+        const __m512d vrz = SUB(SUB(pj[5], pi[5]), SUB(MUL(px, ny), MUL(py, nx)));
         const __m512d vn = ADD(ADD(MUL(vrx, nx), MUL(vry, ny)), MUL(vrz, nz));
         __m512d fsx = LD(a->sx), fsy = LD(a->sy), fsz = LD(a->sz);
         const __m512d fsn = ADD(ADD(MUL(fsx, nx), MUL(fsy, ny)), MUL(fsz, nz));
@@ -232,6 +299,18 @@ static int use_avx512(const dem_t *d)
 #else
     (void)d;
     return 0;
+#endif
+}
+
+void dem_force_records(dem_t *d, size_t i0, size_t i1)
+{
+#if DEM_AVX512
+    if (use_avx512(d))
+        records_from_arrays(d, i0, i1);
+#else
+    (void)d;
+    (void)i0;
+    (void)i1;
 #endif
 }
 
@@ -333,6 +412,15 @@ void dem_force_order_bonds(dem_t *d)
 
 __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2)
 {
+#if DEM_AVX512
+    if (use_avx512(d)) {
+        /* The free spheres' records are written by each kick-drift (chunk by
+         * chunk, while the arrays are in cache) and at creation; the group
+         * members in touch move outside it. */
+        for (size_t q = 0; q < d->nkin_live; q++)
+            records_from_arrays(d, d->kin_live[q], d->kin_live[q] + 1);
+    }
+#endif
     dem_pairs_t *b = &d->bonds;
     double *o = d->scratch;
     const double kn = d->cfg.kn_n_per_m, ks = d->cfg.ks_n_per_m;

@@ -72,6 +72,7 @@ struct dem {
     uint64_t steps;
     dem_energy_t energy;
     double *scratch;          /* bond pass outputs: 8 per bond */
+    double *ps;               /* AVX-512 bond pass: each sphere's x y z vx vy vz wx wy as one line */
     double strain_next_j;     /* strain energy found by the last force pass that was asked */
     double strain_lanes[16];  /* its sums of u^2 and fs^2 over the contact bonds, by lane */
     bool simd;                /* the bond pass may use AVX-512 */
@@ -80,6 +81,11 @@ struct dem {
     uint8_t *brk_mode;
     size_t nbrk, brk_cap;
 };
+
+/* The record of sphere i in ps: DEM_PS_STRIDE doubles from DEM_PS_STRIDE * i
+ * (wz stays in its array: eight doubles are one cache line). */
+#define DEM_PS_SHIFT 3
+#define DEM_PS_STRIDE (1 << DEM_PS_SHIFT)
 
 /* dem_neigh.c: (re)builds the Verlet list of unbonded candidate pairs. */
 int dem_neigh_build(dem_t *d);
@@ -93,6 +99,9 @@ void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2);
 /* Orders the contact bonds, sorted by i, for the bond pass: within each block
  * of the pass, i's runs grouped by their length (each bond keeps its fields). */
 void dem_force_order_bonds(dem_t *d);
+/* The AVX-512 bond pass's records of spheres [i0, i1) from their arrays (none
+ * where the plain C pass runs). */
+void dem_force_records(dem_t *d, size_t i0, size_t i1);
 /* 1 when the bond pass can use AVX-512 on this processor. */
 int dem_force_simd_available(void);
 
