@@ -296,16 +296,16 @@ static void scaling(void)
         double t0 = now_s();
         dem_specimen_t *s = make(&c, &sizes[k]);
         double build = now_s() - t0;
-        /* Medians of 7 windows: a window with a neighbour-list rebuild (or a
+        /* Medians of 11 windows: a window with a neighbour-list rebuild (or a
          * busy neighbour on the machine) is an outlier, not the typical step. */
-        double per[7];
+        double per[11];
         long t = 0;
         long ticks = k >= 3 ? 30 : 200;
-        for (int r = 0; r < 7; r++)
+        for (int r = 0; r < 11; r++)
             per[r] = seconds_per_step(s, ticks, &t);
         dem_specimen_stats_t st;
         dem_specimen_stats(s, &st);
-        us[k] = median(per, 7) * 1e6;
+        us[k] = median(per, 11) * 1e6;
         n[k] = (double)st.particles;
         nb[k] = (double)st.bonds_intact;
         printf("bench: dem_%s_particles %zu particles\n", sizes[k].name, st.particles);
