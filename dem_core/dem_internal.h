@@ -84,8 +84,7 @@ struct dem {
 
 /* The record of sphere i in ps: DEM_PS_STRIDE doubles from DEM_PS_STRIDE * i
  * (wz stays in its array: eight doubles are one cache line). */
-#define DEM_PS_SHIFT 3
-#define DEM_PS_STRIDE (1 << DEM_PS_SHIFT)
+#define DEM_PS_STRIDE 8
 
 /* dem_neigh.c: (re)builds the Verlet list of unbonded candidate pairs. */
 int dem_neigh_build(dem_t *d);
