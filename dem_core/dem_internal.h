@@ -74,7 +74,9 @@ struct dem {
     double *scratch;          /* bond pass outputs: 8 per bond */
     double *ps;               /* AVX-512 bond pass: each sphere's x y z vx vy vz wx wy as one line */
     double strain_next_j;     /* strain energy found by the last force pass that was asked */
-    double strain_lanes[16];  /* its sums of u^2 and fs^2 over the contact bonds, by lane */
+    double strain_lanes[16];  /* its sums of u^2 and fs^2 over the contact bonds, by lane
+                               * (here, not on the pass's stack: a local array whose
+                               * address the pass hands on cost a step 10 %) */
     bool simd;                /* the bond pass may use AVX-512 */
     /* scratch for breaks found in one step */
     uint32_t *brk_idx;

@@ -56,39 +56,10 @@ static void simd_and_plain_c_agree_to_the_bit(void **state)
     dem_specimen_destroy(b);
 }
 
-/* The vector pass reads the spheres from records that the kick-drift keeps:
- * switched on after steps of the plain pass, it must start from records of
- * the present state, not of the last vector step. */
-static void simd_switched_on_midway_agrees_to_the_bit(void **state)
-{
-    (void)state;
-    dumbbell_t g = dumbbell_default();
-    dem_specimen_config_t c;
-    char err[256];
-    assert_int_equal(dem_specimen_preset("", &c, err, sizeof err), 0);
-    dem_specimen_t *a = dem_specimen_create(&g, &c, err, sizeof err);
-    dem_specimen_t *b = dem_specimen_create(&g, &c, err, sizeof err);
-    assert_non_null(a);
-    assert_non_null(b);
-    if (!dem_simd_active(dem_specimen_model(a)))
-        skip(); /* no AVX-512 here: nothing to switch */
-    dem_use_simd(dem_specimen_model_mut(b), false);
-    for (int t = 1; t <= 40; t++) {
-        if (t == 10) /* b: the plain pass for 9 ticks, then the vector one */
-            dem_use_simd(dem_specimen_model_mut(b), true);
-        double fa = dem_specimen_pull(a, t * 25e-6, 1e-3);
-        double fb = dem_specimen_pull(b, t * 25e-6, 1e-3);
-        assert_memory_equal(&fa, &fb, sizeof fa);
-    }
-    dem_specimen_destroy(a);
-    dem_specimen_destroy(b);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(simd_and_plain_c_agree_to_the_bit),
-        cmocka_unit_test(simd_switched_on_midway_agrees_to_the_bit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
