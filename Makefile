@@ -10,9 +10,14 @@ CFLAGS_HOST := $(CSTD) $(WARN) $(OPT) $(DEPS)
 # Firmware: integer registers only, so any float or double is a compile error
 # (gcc: "SSE register return with SSE disabled"); see tools/check_firmware.sh.
 CFLAGS_FW   := $(CSTD) $(WARN) $(OPT) $(DEPS) -mgeneral-regs-only
-# The DEM core is the hot loop of a live test.
-CFLAGS_DEM  := $(CSTD) $(WARN) -O3 -g $(DEPS)
-LDLIBS_HOST := -lcsv -lmsgpackc -lm
+# The DEM core is the hot loop of a live test. Its vector paths must give the
+# scalar reference's bits: no fused multiply-adds (gcc contracts a * b + c
+# where it may, clang within an expression), and sqrt without errno so that
+# it vectorises; -Wno-psabi: the vector helpers are inlined, no ABI crosses
+# them. Its step runs on OpenMP threads (docs/dem.md).
+OPENMP      ?= -fopenmp
+CFLAGS_DEM  := $(CSTD) $(WARN) -O3 -g -ffp-contract=off -fno-math-errno -Wno-psabi $(OPENMP) $(DEPS)
+LDLIBS_HOST := -lcsv -lmsgpackc -lm $(OPENMP)
 
 FW_SRC   := $(wildcard firmware/*.c)
 HAL_SRC  := $(filter-out hal/hal_sim.c,$(wildcard hal/*.c))
@@ -61,7 +66,7 @@ $(FW_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(FW_OBJ) $(MOCK_OBJ) $(HAL_OBJ)
 	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lmsgpackc -lm
 $(DEM_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(DEM_OBJ)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lm
+	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lm $(OPENMP)
 $(HOST_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libtensile.a
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka $(LDLIBS_HOST)

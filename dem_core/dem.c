@@ -7,6 +7,9 @@
 #include "dem_grid.h"       /* dem_grid_t, the bond search */
 #include "dem_internal.h"   /* struct dem, the kernels */
 #include "dem_rng.h"        /* dem_rng_t, the strength scatter */
+#ifdef _OPENMP
+#include <omp.h>            /* omp_get_num_procs */
+#endif
 
 #define PI 3.14159265358979323846
 
@@ -32,6 +35,7 @@ dem_config_t dem_config_default(void)
         .dt_safety = 0.8,
         .dt_s = 0.0,
         .skin = 0.1,
+        .threads = 1,
     };
 }
 
@@ -100,6 +104,11 @@ int dem_config_check(const dem_config_t *c, char *err, size_t len)
     }
     if (!(c->strength_cov >= 0.0 && c->strength_cov <= 1.0)) {
         snprintf(err, len, "bond strength scatter must be in [0, 1] (got %g)", c->strength_cov);
+        return -1;
+    }
+    if (c->threads < 0 || c->threads > DEM_MAX_THREADS) {
+        snprintf(err, len, "threads must be 0 (all cores) to %d (got %d)", DEM_MAX_THREADS,
+                 c->threads);
         return -1;
     }
     if (!(c->dt_s >= 0.0) || !isfinite(c->dt_s)) {
@@ -176,6 +185,7 @@ void dem_destroy(dem_t *d)
     free(d->brk_mode);
     free(d->scratch);
     free(d->ps);
+    dem_force_blocks_free(d);
     dem_pairs_reserve(&d->bonds, 0, -1);
     dem_pairs_reserve(&d->broken, 0, -1);
     dem_pairs_reserve(&d->nbr, 0, -1);
@@ -344,9 +354,10 @@ static int make_bonds(dem_t *d, uint64_t seed)
         d->adj_start[i + 1] += d->adj_start[i];
     for (size_t k = 0; k < b->n; k++)
         d->adj[k] = b->j[k]; /* sorted by i already, so position k is its slot */
-    if (kind == DEM_PAIRS_BOND) /* the contact-bond pass sums runs; the parallel one does not */
-        dem_force_order_bonds(d);
-    d->scratch = malloc(8 * 512 * sizeof *d->scratch); /* one bond block's pass-1 output */
+    /* The contact-bond pass works in blocks and sums runs; the parallel one does not. */
+    if (kind == DEM_PAIRS_BOND && dem_force_blocks_make(d) != 0)
+        return -1;
+    d->scratch = malloc((size_t)d->threads * 8 * DEM_BOND_BLOCK * sizeof *d->scratch);
     d->brk_cap = b->n + 1;
     d->brk_idx = malloc(d->brk_cap * sizeof *d->brk_idx);
     d->brk_mode = malloc(d->brk_cap * sizeof *d->brk_mode);
@@ -384,11 +395,15 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
             return NULL;
         }
     }
+    dem_simd_t path;
+    if (dem_simd_from_env(&path, err, err_len) != 0)
+        return NULL;
     dem_t *d = calloc(1, sizeof *d);
     if (d == NULL)
         goto oom;
     d->cfg = *cfg;
-    d->simd = true;
+    d->path = path;
+    d->threads = cfg->threads > 0 ? cfg->threads : dem_threads_available();
     const size_t n = in->n;
     d->n = n;
     double **arrays[] = { &d->x, &d->y, &d->z, &d->vx, &d->vy, &d->vz, &d->wx, &d->wy, &d->wz,
@@ -633,13 +648,6 @@ static inline double kick(double f, double v, double inv, double dt, double alph
     return v + dt * f * (1.0 - alpha * sg) * inv;
 }
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-/* The kick-drift loop is plain arithmetic: let GCC build an AVX-512 copy too. */
-#define DEM_CLONES __attribute__((target_clones("arch=x86-64-v4", "default")))
-#else
-#define DEM_CLONES
-#endif
-
 /* The particle arrays of kick_drift, as parameters (GCC takes restrict from those). */
 #define KICK_PARAMS                                                                                \
     double *restrict x, double *restrict y, double *restrict z, double *restrict vx,               \
@@ -694,18 +702,38 @@ kick_drift_body(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS, cons
     return vmax2;
 }
 
-/* Two copies, so that the steps without the energy have no test in their loop. */
-DEM_CLONES static double kick_drift(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS,
-                                    const double ra[3], const double rd[3])
-{
-    return kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, NULL, false);
-}
+/* The kick-drift loop is plain arithmetic that the vectoriser takes: one copy
+ * per instruction set of dem_simd.h, as for the bond pass, two of each so
+ * that the steps without the energy have no test in their loop. Each particle
+ * is computed alone, so every copy gives the same bits. */
+#define KICK_DRIFT(name, attrs)                                                                    \
+    attrs static double name(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS,          \
+                             const double ra[3], const double rd[3], double *restrict ke)         \
+    {                                                                                              \
+        return ke != NULL ? kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, ke, true)        \
+                          : kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, NULL, false);    \
+    }
+KICK_DRIFT(kick_drift_scalar, )
+#if defined(__x86_64__) && defined(__GNUC__)
+KICK_DRIFT(kick_drift_avx2, __attribute__((target("avx2"))))
+KICK_DRIFT(kick_drift_avx512, __attribute__((target("avx512f"))))
+#endif
 
-DEM_CLONES static double kick_drift_energy(size_t i0, size_t i1, double dt, double alpha,
-                                           KICK_PARAMS, const double ra[3], const double rd[3],
-                                           double *restrict ke)
+typedef double (*kick_drift_fn)(size_t, size_t, double, double, KICK_PARAMS, const double[3],
+                                const double[3], double *restrict);
+
+static kick_drift_fn kick_drift_of(dem_simd_t path)
 {
-    return kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, ke, true);
+    switch (path) {
+#if defined(__x86_64__) && defined(__GNUC__)
+    case DEM_SIMD_AVX2:
+        return kick_drift_avx2;
+    case DEM_SIMD_AVX512:
+        return kick_drift_avx512;
+#endif
+    default: /* scalar, and NEON: aarch64's baseline build is its NEON copy */
+        return kick_drift_scalar;
+    }
 }
 
 /* Spheres per kick-drift chunk: its arrays are still in the first-level cache
@@ -728,12 +756,15 @@ __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
     d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz, d->fx, d->fy, d->fz, d->tx, d->ty, \
         d->tz, d->inv_m, d->inv_i, d->dref_w
     const double dt = d->dt, alpha = d->cfg.damping;
-    double vmax2 = 0.0;
-    for (size_t c0 = 0; c0 < nf; c0 += KICK_CHUNK) {
-        const size_t c1 = nf - c0 < KICK_CHUNK ? nf : c0 + KICK_CHUNK;
-        const double v2 =
-            energy ? kick_drift_energy(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd, d->ke_term)
-                   : kick_drift(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd);
+    const kick_drift_fn kd = kick_drift_of(d->path);
+    double *ke = energy ? d->ke_term : NULL;
+    double vmax2 = 0.0; /* a maximum: the same in any order */
+    const long nchunks = (long)((nf + KICK_CHUNK - 1) / KICK_CHUNK);
+#pragma omp parallel for schedule(static) num_threads(d->threads) \
+    if (d->threads > 1 && nchunks > 1) reduction(max : vmax2)
+    for (long c = 0; c < nchunks; c++) {
+        const size_t c0 = (size_t)c * KICK_CHUNK, c1 = nf - c0 < KICK_CHUNK ? nf : c0 + KICK_CHUNK;
+        const double v2 = kd(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd, ke);
         vmax2 = v2 > vmax2 ? v2 : vmax2;
         dem_force_records(d, c0, c1);
     }
@@ -881,14 +912,36 @@ static double strain_energy(const dem_t *d)
     return 0.5 * e;
 }
 
-void dem_use_simd(dem_t *d, bool on)
+int dem_set_simd(dem_t *d, dem_simd_t path, char *err, size_t err_len)
 {
-    d->simd = on;
+    if (!dem_simd_supported(path)) {
+        snprintf(err, err_len, "the %s path cannot run on this processor or build",
+                 dem_simd_name(path));
+        return -1;
+    }
+    d->path = path;
+    dem_force_records(d, 0, d->nfree); /* a vector path reads them from the next step on */
+    return 0;
 }
 
-bool dem_simd_active(const dem_t *d)
+dem_simd_t dem_simd(const dem_t *d)
 {
-    return d->simd && dem_force_simd_available();
+    return d->path;
+}
+
+int dem_threads(const dem_t *d)
+{
+    return d->threads;
+}
+
+int dem_threads_available(void)
+{
+#ifdef _OPENMP
+    const int n = omp_get_num_procs(); /* the cores this process may run on */
+    return n < 1 ? 1 : n > DEM_MAX_THREADS ? DEM_MAX_THREADS : n;
+#else
+    return 1;
+#endif
 }
 
 double dem_group_response(dem_t *d, int g, int axis, double delta_m, long n)

@@ -31,9 +31,11 @@
 #include <stdbool.h> /* bool */
 #include <stddef.h>  /* size_t */
 #include <stdint.h>  /* int8_t, uint32_t, uint64_t */
+#include "dem_simd.h" /* dem_simd_t */
 
 #define DEM_FREE (-1)     /* a particle that moves under its forces */
 #define DEM_MAX_GROUPS 4  /* kinematic groups 0 .. DEM_MAX_GROUPS-1 */
+#define DEM_MAX_THREADS 64
 
 typedef enum {
     DEM_BOND_CONTACT = 0,  /* PFC contact bond: the contact springs hold tension */
@@ -63,6 +65,9 @@ typedef struct {
     double dt_safety;         /* step = dt_safety * critical step, (0, 1] */
     double dt_s;              /* > 0: use this step instead (tests) */
     double skin;              /* neighbour-list skin, fraction of the mean radius */
+    /* computing */
+    int threads;              /* threads of the step; 0: every core this process may use.
+                                 Any count gives the same bits (sums in a fixed order) */
 } dem_config_t;
 
 /* The particles to build from: centres, radii and groups (DEM_FREE or 0..3). */
@@ -118,7 +123,8 @@ dem_config_t dem_config_default(void);
 int dem_config_check(const dem_config_t *c, char *err, size_t err_len);
 
 /* Builds the model: checks, bonds (strength scatter drawn from seed), masses,
- * the step, the neighbour list. NULL with a message on bad input or no memory. */
+ * the step, the neighbour list. NULL with a message on bad input, no memory,
+ * or a TENSILE_SIMD this processor cannot run. */
 dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed, char *err,
                   size_t err_len);
 void dem_destroy(dem_t *d);
@@ -170,10 +176,15 @@ void dem_energy(const dem_t *d, dem_energy_t *e);
 
 void dem_stats(const dem_t *d, dem_stats_t *s);
 
-/* The bond pass uses AVX-512 where the processor has it; off, the plain C pass
- * (the same arithmetic, the same bits) runs. For tests and benchmarks. */
-void dem_use_simd(dem_t *d, bool on);
-bool dem_simd_active(const dem_t *d);
+/* The instruction set of the hot passes: TENSILE_SIMD's choice when the model
+ * was made (dem_simd.h), or another supported one from now on (tests and
+ * benchmarks; every path gives the same bits). -1 with a message if the
+ * processor or the build lacks it. */
+int dem_set_simd(dem_t *d, dem_simd_t path, char *err, size_t err_len);
+dem_simd_t dem_simd(const dem_t *d);
+/* Threads the step runs on, and how many cores this process may use. */
+int dem_threads(const dem_t *d);
+int dem_threads_available(void);
 void dem_particle(const dem_t *d, size_t id, dem_particle_t *p);
 /* Bonds: k < bonds_made; intact ones first, then the broken in order of breaking. */
 void dem_bond(const dem_t *d, size_t k, dem_bond_info_t *b);

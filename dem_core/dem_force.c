@@ -13,13 +13,12 @@
  * points, tangential part, times dt) adds ks times itself. The normal force is
  * total, kn (d - rest), so it is exactly the gradient of 1/2 kn (d - rest)^2. */
 #include <math.h>           /* sqrt, fabs */
+#include <stdlib.h>         /* malloc, calloc, free */
 #include <string.h>         /* memcpy */
-#include "dem_internal.h"   /* struct dem, dem_pairs_t */
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>      /* AVX-512 intrinsics for the bond pass */
-#define DEM_AVX512 1
-#else
-#define DEM_AVX512 0
+#include "dem_internal.h"   /* struct dem, dem_pairs_t, dem_bond_block_t */
+#include "dem_vec.h"        /* vd: the portable vector type */
+#ifdef _OPENMP
+#include <omp.h>            /* omp_get_thread_num */
 #endif
 
 /* Records a bond that broke in this step (handled by dem.c after the loop). */
@@ -30,6 +29,14 @@ static void note_break(dem_t *d, size_t k, uint8_t mode)
         d->brk_mode[d->nbrk] = mode;
         d->nbrk++;
     }
+}
+
+/* The same for a contact bond, in its block's own list (blocks run on threads). */
+static inline void note_block_break(dem_bond_block_t *blk, size_t k, uint8_t mode)
+{
+    blk->brk_idx[blk->nbrk] = (uint32_t)k;
+    blk->brk_mode[blk->nbrk] = mode;
+    blk->nbrk++;
 }
 
 /* The unbonded law on a pair's present state: compression only, Coulomb cap. */
@@ -50,33 +57,34 @@ static inline void unbonded(double mu, double *fn, double *fsx, double *fsy, dou
 }
 
 /* Contact bonds in two passes, so that the heavy one has no scatter and no branch:
- *  1. per bond (vectorisable: gathers of the two spheres' state): the normal and
+ *  1. per bond (vectorisable: the two spheres' state gathered): the normal and
  *     the updated shear force, written back, and the pair's force F on i, n x fs
  *     and the two lever arms into scratch; a bond at or past a strength is only
  *     flagged;
  *  2. the flagged bonds get the unbonded law instead (rare, scalar), then every
  *     bond's force and moments are added to its two spheres (scalar scatter).
- * The AVX-512 and the plain C pass do the same operations in the same order
+ * The vector and the plain C pass do the same operations in the same order
  * (separate multiplies and adds, correctly rounded sqrt and division), so they
- * give the same bits; test_dem_kernel checks that. */
+ * give the same bits; test_dem_kernel checks that on every path. */
 typedef struct {
     const uint32_t *restrict bi, *restrict bj;
     const double *restrict x, *restrict y, *restrict z;
     const double *restrict vx, *restrict vy, *restrict vz;
     const double *restrict wx, *restrict wy, *restrict wz;
+    const double *restrict ps; /* the vector pass's sphere records (DEM_PS_STRIDE) */
     const double *restrict rest, *restrict lever, *restrict sn, *restrict ss;
     double *restrict sx, *restrict sy, *restrict sz;
     double *restrict ofx, *restrict ofy, *restrict ofz, *restrict oqx, *restrict oqy, *restrict oqz;
     double *restrict oai, *restrict oaj;
     /* The strain energy's sums of u^2 (u = dist - rest) and fs^2, bond k in lane
-     * k % 8, so that the AVX-512 and the C pass add the same terms in the same
+     * k % 8, so that the vector and the C pass add the same terms in the same
      * order; bonds at a strength are left to unbond_flagged. NULL: not wanted. */
     double *restrict su2, *restrict sfs2;
     double kn, ksdt, hdt;
 } bond_pass_t;
 
-/* Pass 1 for bonds [k0, k1), plain C; flags go to the break list. */
-static void bond_pass_c(dem_t *d, const bond_pass_t *a, size_t k0, size_t k1)
+/* Pass 1 for bonds [k0, k1), plain C: the reference. */
+static void bond_pass_c(dem_bond_block_t *blk, const bond_pass_t *a, size_t k0, size_t k1)
 {
     for (size_t k = k0; k < k1; k++) {
         const uint32_t i = a->bi[k], j = a->bj[k];
@@ -105,7 +113,7 @@ static void bond_pass_c(dem_t *d, const bond_pass_t *a, size_t k0, size_t k1)
         fsz = fsz + (om * cz + a->ksdt * (vrz - vn * nz));
         const double fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
         if (fn >= a->sn[k] || fs2 >= a->ss[k] * a->ss[k]) {
-            note_break(d, k, fn >= a->sn[k] ? 1 : 2);
+            note_block_break(blk, k, fn >= a->sn[k] ? 1 : 2);
         } else if (a->su2 != NULL) {
             a->su2[k & 7U] += u * u;
             a->sfs2[k & 7U] += fs2;
@@ -124,209 +132,115 @@ static void bond_pass_c(dem_t *d, const bond_pass_t *a, size_t k0, size_t k1)
     }
 }
 
-#if DEM_AVX512
 /* The vector pass reads each sphere's position, velocity and two of its spin
  * components from one cache line (d->ps: x y z vx vy vz wx wy), and wz from
- * its array: eight lines loaded and transposed cost far less than the sixteen
- * gathers they replace (the pass was bound by gathers; 22 % off a step). The
- * kick-drift writes the free spheres' records as it goes, the bond pass those
- * of the group members in touch. */
+ * its array: eight records loaded and transposed cost far less than the
+ * sixteen gathers they replace (the pass was bound by gathers). The kick-drift
+ * writes the free spheres' records as it goes, the bond pass those of the
+ * group members in touch. */
 
-/* out[c][l] = in[l][c]: an 8 x 8 transpose of doubles. */
-__attribute__((target("avx512f"), always_inline)) static inline void transpose8(const __m512d r[8],
-                                                                               __m512d out[8])
-{
-    const __m512d t0 = _mm512_unpacklo_pd(r[0], r[1]), t1 = _mm512_unpackhi_pd(r[0], r[1]);
-    const __m512d t2 = _mm512_unpacklo_pd(r[2], r[3]), t3 = _mm512_unpackhi_pd(r[2], r[3]);
-    const __m512d t4 = _mm512_unpacklo_pd(r[4], r[5]), t5 = _mm512_unpackhi_pd(r[4], r[5]);
-    const __m512d t6 = _mm512_unpacklo_pd(r[6], r[7]), t7 = _mm512_unpackhi_pd(r[6], r[7]);
-    const __m512i lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
-    const __m512i hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
-    const __m512d u0 = _mm512_permutex2var_pd(t0, lo, t2), u2 = _mm512_permutex2var_pd(t0, hi, t2);
-    const __m512d u1 = _mm512_permutex2var_pd(t1, lo, t3), u3 = _mm512_permutex2var_pd(t1, hi, t3);
-    const __m512d v0 = _mm512_permutex2var_pd(t4, lo, t6), v2 = _mm512_permutex2var_pd(t4, hi, t6);
-    const __m512d v1 = _mm512_permutex2var_pd(t5, lo, t7), v3 = _mm512_permutex2var_pd(t5, hi, t7);
-    const __m512i a = _mm512_set_epi64(11, 10, 9, 8, 3, 2, 1, 0);
-    const __m512i b = _mm512_set_epi64(15, 14, 13, 12, 7, 6, 5, 4);
-    out[0] = _mm512_permutex2var_pd(u0, a, v0);
-    out[4] = _mm512_permutex2var_pd(u0, b, v0);
-    out[1] = _mm512_permutex2var_pd(u1, a, v1);
-    out[5] = _mm512_permutex2var_pd(u1, b, v1);
-    out[2] = _mm512_permutex2var_pd(u2, a, v2);
-    out[6] = _mm512_permutex2var_pd(u2, b, v2);
-    out[3] = _mm512_permutex2var_pd(u3, a, v3);
-    out[7] = _mm512_permutex2var_pd(u3, b, v3);
-}
+/* Pass 1 and the record writer at each vector width (dem_bond_vec.inc). */
+#define VW 4
+#define V vd4
+#define VM vm4
+#define VN(name) vec4_##name
+#define RECORDS_TO_LANES vd4_records_to_lanes
+#include "dem_bond_vec.inc"
+#undef VW
+#undef V
+#undef VM
+#undef VN
+#undef RECORDS_TO_LANES
+#define VW 8
+#define V vd8
+#define VM vm8
+#define VN(name) vec8_##name
+#define RECORDS_TO_LANES vd8_records_to_lanes
+#include "dem_bond_vec.inc"
+#undef VW
+#undef V
+#undef VM
+#undef VN
+#undef RECORDS_TO_LANES
 
-/* Lane l of out[0..7] from the first eight doubles of record idx[l]. */
-__attribute__((target("avx512f"), always_inline)) static inline void
-records_to_lanes(const double *ps, const uint32_t *idx, __m512d out[8])
-{
-    __m512d r[8];
-    for (int l = 0; l < 8; l++)
-        r[l] = _mm512_load_pd(ps + DEM_PS_STRIDE * (size_t)idx[l]);
-    transpose8(r, out);
-}
-
-/* Records [i0, i1) from the arrays: eight spheres at a time through the same
- * transpose, the rest one by one. */
-__attribute__((target("avx512f"))) static void records_from_arrays(dem_t *d, size_t i0, size_t i1)
-{
-    double *restrict ps = d->ps;
-    const double *const src[8] = { d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy };
-    size_t i = i0;
-    for (; i + 8 <= i1; i += 8) {
-        __m512d lanes[8], rec[8];
-        for (int c = 0; c < 8; c++)
-            lanes[c] = _mm512_loadu_pd(src[c] + i);
-        transpose8(lanes, rec);
-        for (int l = 0; l < 8; l++)
-            _mm512_store_pd(ps + DEM_PS_STRIDE * (i + l), rec[l]);
+/* One copy of the vector pass per instruction set, at the width that fits its
+ * registers: the same source, compiled for each target (GCC inlines the
+ * generic body into the target function and maps the vector types onto that
+ * target's registers); two of each, so that the pass without the strain
+ * energy has no test in its loop. */
+#define VECTOR_PASS(name, width, attrs)                                                            \
+    attrs static size_t name(dem_bond_block_t *blk, const bond_pass_t *a, size_t k0, size_t n)     \
+    {                                                                                              \
+        return a->su2 != NULL ? vec##width##_bond_pass(blk, a, k0, n, true)                        \
+                              : vec##width##_bond_pass(blk, a, k0, n, false);                      \
+    }                                                                                              \
+    attrs static void name##_records(dem_t *d, size_t i0, size_t i1)                               \
+    {                                                                                              \
+        vec##width##_records(d, i0, i1);                                                           \
     }
-    for (; i < i1; i++)
-        for (int c = 0; c < 8; c++)
-            ps[DEM_PS_STRIDE * i + c] = src[c][i];
-}
 
-/* Pass 1, eight bonds at a time; returns where it stopped (the rest is the C pass's). */
-__attribute__((target("avx512f"), always_inline)) static inline size_t
-bond_pass_avx512_body(dem_t *d, const bond_pass_t *a, size_t k0, size_t n, const bool strain)
-{
-    const __m512d kn = _mm512_set1_pd(a->kn), ksdt = _mm512_set1_pd(a->ksdt);
-    const __m512d hdt = _mm512_set1_pd(a->hdt), one = _mm512_set1_pd(1.0);
-#define LD(p) _mm512_loadu_pd((p) + k)
-#define ST(p, v) _mm512_storeu_pd((p) + k, (v))
-#define G(arr, idx) _mm512_i32gather_pd((idx), (arr), 8)
-#define ADD _mm512_add_pd
-#define SUB _mm512_sub_pd
-#define MUL _mm512_mul_pd
-    __m512d acc_u2 = _mm512_setzero_pd(), acc_fs2 = _mm512_setzero_pd();
-    if (strain) {
-        acc_u2 = _mm512_loadu_pd(a->su2);
-        acc_fs2 = _mm512_loadu_pd(a->sfs2);
-    }
-    size_t k = k0;
-    for (; k + 8 <= n; k += 8) {
-        const __m256i I = _mm256_loadu_si256((const __m256i *)(a->bi + k));
-        const __m256i J = _mm256_loadu_si256((const __m256i *)(a->bj + k));
-        __m512d pi[9], pj[9]; /* x y z vx vy vz wx wy wz of each bond's i and j */
-        records_to_lanes(d->ps, a->bi + k, pi);
-        records_to_lanes(d->ps, a->bj + k, pj);
-        pi[8] = G(a->wz, I);
-        pj[8] = G(a->wz, J);
-        const __m512d ex = SUB(pj[0], pi[0]), ey = SUB(pj[1], pi[1]), ez = SUB(pj[2], pi[2]);
-        const __m512d dist = _mm512_sqrt_pd(ADD(ADD(MUL(ex, ex), MUL(ey, ey)), MUL(ez, ez)));
-        const __m512d inv = _mm512_div_pd(one, dist);
-        const __m512d nx = MUL(ex, inv), ny = MUL(ey, inv), nz = MUL(ez, inv);
-        const __m512d ai = MUL(LD(a->lever), dist), aj = SUB(dist, ai);
-        const __m512d u = SUB(dist, LD(a->rest)), fn = MUL(kn, u);
-        const __m512d wxi = pi[6], wyi = pi[7], wzi = pi[8];
-        const __m512d wxj = pj[6], wyj = pj[7], wzj = pj[8];
-        const __m512d px = ADD(MUL(ai, wxi), MUL(aj, wxj)), py = ADD(MUL(ai, wyi), MUL(aj, wyj)),
-                      pz = ADD(MUL(ai, wzi), MUL(aj, wzj));
-        const __m512d vrx = SUB(SUB(pj[3], pi[3]), SUB(MUL(py, nz), MUL(pz, ny)));
-        const __m512d vry = SUB(SUB(pj[4], pi[4]), SUB(MUL(pz, nx), MUL(px, nz)));
-        const __m512d vrz = SUB(SUB(pj[5], pi[5]), SUB(MUL(px, ny), MUL(py, nx)));
-        const __m512d vn = ADD(ADD(MUL(vrx, nx), MUL(vry, ny)), MUL(vrz, nz));
-        __m512d fsx = LD(a->sx), fsy = LD(a->sy), fsz = LD(a->sz);
-        const __m512d fsn = ADD(ADD(MUL(fsx, nx), MUL(fsy, ny)), MUL(fsz, nz));
-        fsx = SUB(fsx, MUL(fsn, nx));
-        fsy = SUB(fsy, MUL(fsn, ny));
-        fsz = SUB(fsz, MUL(fsn, nz));
-        const __m512d om = MUL(hdt, ADD(ADD(MUL(ADD(wxi, wxj), nx), MUL(ADD(wyi, wyj), ny)),
-                                        MUL(ADD(wzi, wzj), nz)));
-        const __m512d cx = SUB(MUL(ny, fsz), MUL(nz, fsy)), cy = SUB(MUL(nz, fsx), MUL(nx, fsz)),
-                      cz = SUB(MUL(nx, fsy), MUL(ny, fsx));
-        fsx = ADD(fsx, ADD(MUL(om, cx), MUL(ksdt, SUB(vrx, MUL(vn, nx)))));
-        fsy = ADD(fsy, ADD(MUL(om, cy), MUL(ksdt, SUB(vry, MUL(vn, ny)))));
-        fsz = ADD(fsz, ADD(MUL(om, cz), MUL(ksdt, SUB(vrz, MUL(vn, nz)))));
-        const __m512d fs2 = ADD(ADD(MUL(fsx, fsx), MUL(fsy, fsy)), MUL(fsz, fsz));
-        const __m512d sn = LD(a->sn), ss = LD(a->ss);
-        const __mmask8 tension = _mm512_cmp_pd_mask(fn, sn, _CMP_GE_OQ);
-        const __mmask8 shear = _mm512_cmp_pd_mask(fs2, MUL(ss, ss), _CMP_GE_OQ);
-        if ((tension | shear) != 0) {
-            for (unsigned l = 0; l < 8; l++)
-                if (((tension | shear) >> l) & 1U)
-                    note_break(d, k + l, ((tension >> l) & 1U) ? 1 : 2);
-        }
-        if (strain) {
-            const __mmask8 intact = (__mmask8)~(tension | shear);
-            acc_u2 = _mm512_mask_add_pd(acc_u2, intact, acc_u2, MUL(u, u));
-            acc_fs2 = _mm512_mask_add_pd(acc_fs2, intact, acc_fs2, fs2);
-        }
-        ST(a->sx, fsx);
-        ST(a->sy, fsy);
-        ST(a->sz, fsz);
-        ST(a->ofx, ADD(MUL(fn, nx), fsx));
-        ST(a->ofy, ADD(MUL(fn, ny), fsy));
-        ST(a->ofz, ADD(MUL(fn, nz), fsz));
-        ST(a->oqx, SUB(MUL(ny, fsz), MUL(nz, fsy)));
-        ST(a->oqy, SUB(MUL(nz, fsx), MUL(nx, fsz)));
-        ST(a->oqz, SUB(MUL(nx, fsy), MUL(ny, fsx)));
-        ST(a->oai, ai);
-        ST(a->oaj, aj);
-    }
-#undef LD
-#undef ST
-#undef G
-#undef ADD
-#undef SUB
-#undef MUL
-    if (strain) {
-        _mm512_storeu_pd(a->su2, acc_u2);
-        _mm512_storeu_pd(a->sfs2, acc_fs2);
-    }
-    return k;
-}
-
-/* Two copies, so that the pass without the strain energy has no test in its loop. */
-__attribute__((target("avx512f"))) static size_t bond_pass_avx512(dem_t *d, const bond_pass_t *a,
-                                                                  size_t k0, size_t n)
-{
-    return a->su2 != NULL ? bond_pass_avx512_body(d, a, k0, n, true)
-                          : bond_pass_avx512_body(d, a, k0, n, false);
-}
+#if defined(__x86_64__) && defined(__GNUC__)
+VECTOR_PASS(bond_pass_avx2, 4, __attribute__((target("avx2"))))
+VECTOR_PASS(bond_pass_avx512, 8, __attribute__((target("avx512f"))))
+#endif
+#if defined(__aarch64__)
+VECTOR_PASS(bond_pass_neon, 4, ) /* Advanced SIMD is aarch64's baseline */
 #endif
 
-/* Which pass 1 runs: AVX-512 where the processor has it, unless told otherwise. */
-static int use_avx512(const dem_t *d)
+typedef size_t (*bond_pass_fn)(dem_bond_block_t *, const bond_pass_t *, size_t, size_t);
+typedef void (*records_fn)(dem_t *, size_t, size_t);
+
+/* The vector pass and its record writer of the model's path (NULL: scalar). */
+static bond_pass_fn vector_pass(const dem_t *d)
 {
-#if DEM_AVX512
-    static int have = -1;
-    if (have < 0)
-        have = __builtin_cpu_supports("avx512f") ? 1 : 0;
-    return have && d->simd;
-#else
-    (void)d;
-    return 0;
+    switch (d->path) {
+#if defined(__x86_64__) && defined(__GNUC__)
+    case DEM_SIMD_AVX2:
+        return bond_pass_avx2;
+    case DEM_SIMD_AVX512:
+        return bond_pass_avx512;
 #endif
+#if defined(__aarch64__)
+    case DEM_SIMD_NEON:
+        return bond_pass_neon;
+#endif
+    default:
+        return NULL;
+    }
+}
+
+static records_fn records_writer(const dem_t *d)
+{
+    switch (d->path) {
+#if defined(__x86_64__) && defined(__GNUC__)
+    case DEM_SIMD_AVX2:
+        return bond_pass_avx2_records;
+    case DEM_SIMD_AVX512:
+        return bond_pass_avx512_records;
+#endif
+#if defined(__aarch64__)
+    case DEM_SIMD_NEON:
+        return bond_pass_neon_records;
+#endif
+    default:
+        return NULL;
+    }
 }
 
 void dem_force_records(dem_t *d, size_t i0, size_t i1)
 {
-#if DEM_AVX512
-    if (use_avx512(d))
-        records_from_arrays(d, i0, i1);
-#else
-    (void)d;
-    (void)i0;
-    (void)i1;
-#endif
+    records_fn w = records_writer(d);
+    if (w != NULL)
+        w(d, i0, i1);
 }
 
-int dem_force_simd_available(void)
-{
-    dem_t probe = { .simd = true };
-    return use_avx512(&probe);
-}
-
-/* The flagged bonds of [k0, k1) get the unbonded law on the same state (a
+/* The flagged bonds of a block get the unbonded law on the same state (a
  * bond at its strength leaves a contact), written over their pass-1 output. */
-static void unbond_flagged(dem_t *d, const bond_pass_t *a, size_t q0)
+static void unbond_flagged(const dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a)
 {
-    dem_pairs_t *b = &d->bonds;
-    for (size_t q = q0; q < d->nbrk; q++) {
-        size_t m = d->brk_idx[q];
+    const dem_pairs_t *b = &d->bonds;
+    for (size_t q = 0; q < blk->nbrk; q++) {
+        size_t m = blk->brk_idx[q];
         uint32_t i = b->i[m], j = b->j[m];
         double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
         double dist = sqrt(ex * ex + ey * ey + ez * ez);
@@ -350,14 +264,11 @@ static void unbond_flagged(dem_t *d, const bond_pass_t *a, size_t q0)
     }
 }
 
-/* Bonds go through both passes a block at a time, so that pass 1's output is
- * still in the first-level cache when pass 2 reads it. */
-#define BOND_BLOCK 512
 
 /* Applies perm (new position -> old, within [k0, k0 + n)) to one array. */
 static void permute_f64(double *a, size_t k0, const uint16_t *perm, size_t n)
 {
-    double t[BOND_BLOCK];
+    double t[DEM_BOND_BLOCK];
     for (size_t q = 0; q < n; q++)
         t[q] = a[k0 + perm[q]];
     memcpy(a + k0, t, n * sizeof *t);
@@ -365,7 +276,7 @@ static void permute_f64(double *a, size_t k0, const uint16_t *perm, size_t n)
 
 static void permute_u32(uint32_t *a, size_t k0, const uint16_t *perm, size_t n)
 {
-    uint32_t t[BOND_BLOCK];
+    uint32_t t[DEM_BOND_BLOCK];
     for (size_t q = 0; q < n; q++)
         t[q] = a[k0 + perm[q]];
     memcpy(a + k0, t, n * sizeof *t);
@@ -377,14 +288,17 @@ static void permute_u32(uint32_t *a, size_t k0, const uint16_t *perm, size_t n)
  * thousand, which then mispredicts about one run in three. Grouped by run
  * length, the answers repeat with the run's length as period, which it follows
  * at any size (docs/dem.md, "Cost against size"). */
-void dem_force_order_bonds(dem_t *d)
+static void order_bonds(dem_t *d)
 {
     dem_pairs_t *b = &d->bonds;
-    for (size_t k0 = 0; k0 < b->n; k0 += BOND_BLOCK) {
-        const size_t n = b->n - k0 < BOND_BLOCK ? b->n - k0 : BOND_BLOCK;
+    for (size_t k0 = 0; k0 < b->n; k0 += DEM_BOND_BLOCK) {
+        const size_t n = b->n - k0 < DEM_BOND_BLOCK ? b->n - k0 : DEM_BOND_BLOCK;
+        /* Sorted by i, the block's first i is its least: the block owns the
+         * spheres from it to the next block's (the first block from 0). */
+        d->blocks[k0 / DEM_BOND_BLOCK].lo = k0 == 0 ? 0 : b->i[k0];
         /* The block's runs of one i (the bonds come sorted by i), then their
          * bonds run by run, shortest runs first, in i order within a length. */
-        uint16_t start[BOND_BLOCK], len[BOND_BLOCK], perm[BOND_BLOCK];
+        uint16_t start[DEM_BOND_BLOCK], len[DEM_BOND_BLOCK], perm[DEM_BOND_BLOCK];
         size_t nruns = 0, longest = 0;
         for (size_t q = 0; q < n;) {
             size_t e = q + 1;
@@ -410,101 +324,196 @@ void dem_force_order_bonds(dem_t *d)
     }
 }
 
-__attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2)
+int dem_force_blocks_make(dem_t *d)
 {
-#if DEM_AVX512
-    if (use_avx512(d)) {
-        /* The free spheres' records are written by each kick-drift (chunk by
-         * chunk, while the arrays are in cache) and at creation; the group
-         * members in touch move outside it. */
-        for (size_t q = 0; q < d->nkin_live; q++)
-            records_from_arrays(d, d->kin_live[q], d->kin_live[q] + 1);
+    const size_t nblocks = (d->bonds.n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK;
+    d->nblocks = nblocks;
+    d->blocks = calloc(nblocks ? nblocks : 1, sizeof *d->blocks);
+    if (d->blocks == NULL)
+        return -1;
+    for (size_t q = 0; q < nblocks; q++) {
+        /* At most one spill per bond's j and one per run of i. */
+        d->blocks[q].spill_p = malloc(2 * DEM_BOND_BLOCK * sizeof *d->blocks[q].spill_p);
+        d->blocks[q].spill_v = malloc(2 * DEM_BOND_BLOCK * 6 * sizeof *d->blocks[q].spill_v);
+        if (d->blocks[q].spill_p == NULL || d->blocks[q].spill_v == NULL)
+            return -1;
     }
-#endif
-    dem_pairs_t *b = &d->bonds;
-    double *o = d->scratch;
-    const double kn = d->cfg.kn_n_per_m, ks = d->cfg.ks_n_per_m;
-    double *su2 = d->strain_lanes, *sfs2 = d->strain_lanes + 8; /* the strain energy's sums */
-    if (strain2 != NULL)
-        for (unsigned l = 0; l < 16; l++)
-            d->strain_lanes[l] = 0.0;
-    /* Scratch indexed by the bond number: offset so block [k0, k1) lands at 0. */
-    for (size_t k0 = 0; k0 < b->n; k0 += BOND_BLOCK) {
-        const size_t k1 = k0 + BOND_BLOCK < b->n ? k0 + BOND_BLOCK : b->n;
-        const bond_pass_t a = {
-            .bi = b->i, .bj = b->j, .x = d->x, .y = d->y, .z = d->z,
-            .vx = d->vx, .vy = d->vy, .vz = d->vz, .wx = d->wx, .wy = d->wy, .wz = d->wz,
-            .rest = b->rest, .lever = b->lever, .sn = b->sn, .ss = b->ss,
-            .sx = b->fsx, .sy = b->fsy, .sz = b->fsz,
-            .ofx = o - k0, .ofy = o + BOND_BLOCK - k0, .ofz = o + 2 * BOND_BLOCK - k0,
-            .oqx = o + 3 * BOND_BLOCK - k0, .oqy = o + 4 * BOND_BLOCK - k0,
-            .oqz = o + 5 * BOND_BLOCK - k0, .oai = o + 6 * BOND_BLOCK - k0,
-            .oaj = o + 7 * BOND_BLOCK - k0,
-            .su2 = strain2 != NULL ? su2 : NULL, .sfs2 = strain2 != NULL ? sfs2 : NULL,
-            .kn = d->cfg.kn_n_per_m, .ksdt = d->cfg.ks_n_per_m * d->dt, .hdt = 0.5 * d->dt,
-        };
-        const size_t q0 = d->nbrk;
-        size_t k = k0;
-#if DEM_AVX512
-        if (use_avx512(d))
-            k = bond_pass_avx512(d, &a, k0, k1);
-#endif
-        bond_pass_c(d, &a, k, k1);
-        if (d->nbrk > q0)
-            unbond_flagged(d, &a, q0);
-        /* Pass 2: F on i, -F on j; n x fs times each side's lever arm on both.
-         * Bonds come in runs of one i (dem_force_order_bonds), so i's share is
-         * summed in registers over its run and stored once (j > i, so no j of
-         * the run is this i). A bond moved by a break's swap-remove is a run of
-         * its own: any order gives the right sums. */
-        double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
-        double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
-        uint32_t cur = b->i[k0];
-        double sfx = 0.0, sfy = 0.0, sfz = 0.0, stx = 0.0, sty = 0.0, stz = 0.0;
-        for (size_t m = k0; m < k1; m++) {
-            const uint32_t i = b->i[m], j = b->j[m];
-            if (i != cur) {
+    order_bonds(d);
+    return 0;
+}
+
+void dem_force_blocks_free(dem_t *d)
+{
+    for (size_t q = 0; q < d->nblocks && d->blocks != NULL; q++) {
+        free(d->blocks[q].spill_p);
+        free(d->blocks[q].spill_v);
+    }
+    free(d->blocks);
+    d->blocks = NULL;
+    d->nblocks = 0;
+}
+
+/* Pass 2 of one block: F on i, -F on j; n x fs times each side's lever arm on
+ * both. Bonds come in runs of one i (dem_force_order_bonds), so i's share is
+ * summed in registers over its run and stored once (j > i, so no j of the run
+ * is this i). A bond moved by a break's swap-remove is a run of its own: any
+ * order gives the right sums. A sphere outside the block's own range [lo, hi)
+ * gets its share through the block's spill list instead, applied after every
+ * block in block order: each sphere then receives its sums in one order, on
+ * any number of threads. */
+static inline void spill(dem_bond_block_t *blk, uint32_t p, double fx, double fy, double fz,
+                         double tx, double ty, double tz)
+{
+    const size_t e = blk->nspill++;
+    double *v = blk->spill_v + 6 * e;
+    blk->spill_p[e] = p;
+    v[0] = fx;
+    v[1] = fy;
+    v[2] = fz;
+    v[3] = tx;
+    v[4] = ty;
+    v[5] = tz;
+}
+
+static void scatter_block(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a, size_t k0,
+                          size_t k1, uint32_t lo, uint32_t hi)
+{
+    const dem_pairs_t *b = &d->bonds;
+    double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
+    double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
+    const uint32_t span = hi - lo;
+    uint32_t cur = b->i[k0];
+    double sfx = 0.0, sfy = 0.0, sfz = 0.0, stx = 0.0, sty = 0.0, stz = 0.0;
+    for (size_t m = k0; m <= k1; m++) {
+        const uint32_t i = m < k1 ? b->i[m] : cur + 1; /* past the end: flush the last run */
+        if (i != cur) {
+            if (cur - lo < span) {
                 fx[cur] += sfx;
                 fy[cur] += sfy;
                 fz[cur] += sfz;
                 tx[cur] += stx;
                 ty[cur] += sty;
                 tz[cur] += stz;
-                sfx = sfy = sfz = stx = sty = stz = 0.0;
-                cur = i;
+            } else {
+                spill(blk, cur, sfx, sfy, sfz, stx, sty, stz);
             }
-            const double Fx = a.ofx[m], Fy = a.ofy[m], Fz = a.ofz[m];
-            const double qx = a.oqx[m], qy = a.oqy[m], qz = a.oqz[m], ai = a.oai[m], aj = a.oaj[m];
-            sfx += Fx;
-            sfy += Fy;
-            sfz += Fz;
-            stx += ai * qx;
-            sty += ai * qy;
-            stz += ai * qz;
+            sfx = sfy = sfz = stx = sty = stz = 0.0;
+            cur = i;
+        }
+        if (m == k1)
+            break;
+        const uint32_t j = b->j[m];
+        const double Fx = a->ofx[m], Fy = a->ofy[m], Fz = a->ofz[m];
+        const double qx = a->oqx[m], qy = a->oqy[m], qz = a->oqz[m];
+        const double ai = a->oai[m], aj = a->oaj[m];
+        sfx += Fx;
+        sfy += Fy;
+        sfz += Fz;
+        stx += ai * qx;
+        sty += ai * qy;
+        stz += ai * qz;
+        if (j - lo < span) {
             fx[j] -= Fx;
             fy[j] -= Fy;
             fz[j] -= Fz;
             tx[j] += aj * qx;
             ty[j] += aj * qy;
             tz[j] += aj * qz;
-        }
-        if (k1 > k0) {
-            fx[cur] += sfx;
-            fy[cur] += sfy;
-            fz[cur] += sfz;
-            tx[cur] += stx;
-            ty[cur] += sty;
-            tz[cur] += stz;
+        } else { /* x - F is x + (-F), to the bit */
+            spill(blk, j, -Fx, -Fy, -Fz, aj * qx, aj * qy, aj * qz);
         }
     }
-    if (strain2 != NULL) {
-        double u2 = 0.0, fs2 = 0.0;
-        for (unsigned l = 0; l < 8; l++) {
-            u2 += su2[l];
-            fs2 += sfs2[l];
-        }
-        *strain2 += kn * u2 + fs2 / ks;
+}
+
+/* Both passes of block q, on whichever thread runs it. */
+static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bool strain)
+{
+    dem_pairs_t *b = &d->bonds;
+    dem_bond_block_t *blk = &d->blocks[q];
+    const size_t k0 = q * DEM_BOND_BLOCK;
+    const size_t k1 = k0 + DEM_BOND_BLOCK < b->n ? k0 + DEM_BOND_BLOCK : b->n;
+    /* The last block left after breaks owns every sphere from its lo up. */
+    const uint32_t hi = k1 < b->n ? d->blocks[q + 1].lo : (uint32_t)d->n;
+    double *o = scratch; /* indexed by the bond number: offset so k0 lands at 0 */
+    const bond_pass_t a = {
+        .bi = b->i, .bj = b->j, .x = d->x, .y = d->y, .z = d->z,
+        .vx = d->vx, .vy = d->vy, .vz = d->vz, .wx = d->wx, .wy = d->wy, .wz = d->wz,
+        .ps = d->ps, .rest = b->rest, .lever = b->lever, .sn = b->sn, .ss = b->ss,
+        .sx = b->fsx, .sy = b->fsy, .sz = b->fsz,
+        .ofx = o - k0, .ofy = o + DEM_BOND_BLOCK - k0, .ofz = o + 2 * DEM_BOND_BLOCK - k0,
+        .oqx = o + 3 * DEM_BOND_BLOCK - k0, .oqy = o + 4 * DEM_BOND_BLOCK - k0,
+        .oqz = o + 5 * DEM_BOND_BLOCK - k0, .oai = o + 6 * DEM_BOND_BLOCK - k0,
+        .oaj = o + 7 * DEM_BOND_BLOCK - k0,
+        .su2 = strain ? blk->strain : NULL, .sfs2 = strain ? blk->strain + 8 : NULL,
+        .kn = d->cfg.kn_n_per_m, .ksdt = d->cfg.ks_n_per_m * d->dt, .hdt = 0.5 * d->dt,
+    };
+    blk->nbrk = 0;
+    blk->nspill = 0;
+    if (strain)
+        for (unsigned l = 0; l < 16; l++)
+            blk->strain[l] = 0.0;
+    size_t k = k0;
+    if (vec != NULL)
+        k = vec(blk, &a, k0, k1);
+    bond_pass_c(blk, &a, k, k1);
+    if (blk->nbrk > 0)
+        unbond_flagged(d, blk, &a);
+    scatter_block(d, blk, &a, k0, k1, blk->lo, hi);
+}
+
+/* Bonds go through both passes a block at a time, so that pass 1's output is
+ * still in the first-level cache when pass 2 reads it; the blocks run on the
+ * model's threads, each sphere summed by the one block that owns it. */
+__attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2)
+{
+    records_fn rec = records_writer(d);
+    if (rec != NULL) {
+        /* The free spheres' records are written by each kick-drift (chunk by
+         * chunk, while the arrays are in cache) and at creation; the group
+         * members in touch move outside it. */
+        for (size_t q = 0; q < d->nkin_live; q++)
+            rec(d, d->kin_live[q], d->kin_live[q] + 1);
     }
+    dem_pairs_t *b = &d->bonds;
+    const bond_pass_fn vec = vector_pass(d);
+    const bool strain = strain2 != NULL;
+    const long nblocks = (long)((b->n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK);
+#pragma omp parallel for schedule(static) num_threads(d->threads) if (d->threads > 1 && nblocks > 1)
+    for (long q = 0; q < nblocks; q++) {
+#ifdef _OPENMP
+        double *scratch = d->scratch + (size_t)omp_get_thread_num() * 8 * DEM_BOND_BLOCK;
+#else
+        double *scratch = d->scratch;
+#endif
+        bond_block(d, (size_t)q, scratch, vec, strain);
+    }
+    /* In block order: the spills, the breaks (ascending, as retire_broken wants
+     * them), the strain energy's lane sums. */
+    double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
+    double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
+    double u2 = 0.0, fs2 = 0.0;
+    for (long q = 0; q < nblocks; q++) {
+        const dem_bond_block_t *blk = &d->blocks[q];
+        for (size_t e = 0; e < blk->nspill; e++) {
+            const uint32_t p = blk->spill_p[e];
+            const double *v = blk->spill_v + 6 * e;
+            fx[p] += v[0];
+            fy[p] += v[1];
+            fz[p] += v[2];
+            tx[p] += v[3];
+            ty[p] += v[4];
+            tz[p] += v[5];
+        }
+        for (size_t k = 0; k < blk->nbrk; k++)
+            note_break(d, blk->brk_idx[k], blk->brk_mode[k]);
+        if (strain)
+            for (unsigned l = 0; l < 8; l++) {
+                u2 += blk->strain[l];
+                fs2 += blk->strain[8 + l];
+            }
+    }
+    if (strain)
+        *strain2 += d->cfg.kn_n_per_m * u2 + fs2 / d->cfg.ks_n_per_m;
 }
 
 __attribute__((noinline)) void dem_force_bonds_parallel(dem_t *d, double *strain2)

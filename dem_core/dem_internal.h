@@ -7,6 +7,7 @@
 #include <stdint.h>     /* uint32_t, uint64_t */
 #include "dem.h"        /* dem_config_t, DEM_MAX_GROUPS */
 #include "dem_grid.h"   /* dem_grid_t */
+#include "dem_simd.h"   /* dem_simd_t */
 
 /* Pairs with a shear history: intact bonds, broken bonds, neighbour pairs. SoA,
  * so that the force loops stream through memory. */
@@ -28,6 +29,24 @@ typedef struct {
     double *t_break;          /* model time of the break */
     uint8_t *mode;            /* 1 tension, 2 shear */
 } dem_pairs_t;
+
+/* Contact bonds go through the force passes in blocks of this many: a block's
+ * pass-1 output stays in the first-level cache until pass 2 reads it, and the
+ * blocks are the unit of work of the threads. */
+#define DEM_BOND_BLOCK 512
+
+/* A block of contact bonds [q * DEM_BOND_BLOCK, ...) and what its last pass
+ * left for the serial end of the step. */
+typedef struct {
+    uint32_t lo;              /* it owns spheres [lo, next block's lo): it alone adds to them */
+    size_t nbrk;              /* its bonds at a strength, ascending */
+    uint32_t brk_idx[DEM_BOND_BLOCK];
+    uint8_t brk_mode[DEM_BOND_BLOCK];
+    size_t nspill;            /* shares of spheres it does not own, in its order */
+    uint32_t *spill_p;        /* sphere of each */
+    double *spill_v;          /* force x y z, torque x y z of each */
+    double strain[16];        /* its strain energy lane sums: u^2 by lane, then fs^2 */
+} dem_bond_block_t;
 
 struct dem {
     dem_config_t cfg;
@@ -71,13 +90,13 @@ struct dem {
     double time;
     uint64_t steps;
     dem_energy_t energy;
-    double *scratch;          /* bond pass outputs: 8 per bond */
-    double *ps;               /* AVX-512 bond pass: each sphere's x y z vx vy vz wx wy as one line */
+    dem_bond_block_t *blocks; /* the contact bonds' blocks (bonds only ever get fewer) */
+    size_t nblocks;
+    double *scratch;          /* bond pass outputs: 8 per bond of a block, one block per thread */
+    double *ps;               /* vector bond pass: each sphere's x y z vx vy vz wx wy as one line */
     double strain_next_j;     /* strain energy found by the last force pass that was asked */
-    double strain_lanes[16];  /* its sums of u^2 and fs^2 over the contact bonds, by lane
-                               * (here, not on the pass's stack: a local array whose
-                               * address the pass hands on cost a step 10 %) */
-    bool simd;                /* the bond pass may use AVX-512 */
+    dem_simd_t path;          /* the instruction set of the hot passes (dem_simd.h) */
+    int threads;              /* threads of the step (>= 1) */
     /* scratch for breaks found in one step */
     uint32_t *brk_idx;
     uint8_t *brk_mode;
@@ -97,14 +116,14 @@ int dem_neigh_build(dem_t *d);
 void dem_force_bonds_contact(dem_t *d, double *strain2);
 void dem_force_bonds_parallel(dem_t *d, double *strain2);
 void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2);
-/* Orders the contact bonds, sorted by i, for the bond pass: within each block
- * of the pass, i's runs grouped by their length (each bond keeps its fields). */
-void dem_force_order_bonds(dem_t *d);
-/* The AVX-512 bond pass's records of spheres [i0, i1) from their arrays (none
- * where the plain C pass runs). */
+/* The contact bonds' blocks, and the bonds, sorted by i, ordered for the bond
+ * pass: within each block, i's runs grouped by their length (each bond keeps
+ * its fields). 0, or -1 when out of memory. */
+int dem_force_blocks_make(dem_t *d);
+void dem_force_blocks_free(dem_t *d);
+/* The vector bond pass's records of spheres [i0, i1) from their arrays (none
+ * where the scalar pass runs). */
 void dem_force_records(dem_t *d, size_t i0, size_t i1);
-/* 1 when the bond pass can use AVX-512 on this processor. */
-int dem_force_simd_available(void);
 
 /* dem.c: grows a pair list to cap, with the arrays its kind uses (DEM_PAIRS_*);
  * kind -1 frees it. 0, or -1 when out of memory (the list is unchanged). */
