@@ -1,22 +1,27 @@
 /* bench_dem.c - the DEM specimen's speed: particle-steps and bond-steps per second,
- * cost per step against the particle count, and whole 5 mm/min tests to fracture.
+ * threads, whole 5 mm/min tests to fracture, cost per step against size.
  *
  * Usage: bench_dem [--quick | --steps-only | --scaling | --instructions | --once-default]
- * Prints one line per figure, `bench: NAME VALUE UNIT`, for two specimens:
- *   default  the default preset, 0.43-0.5 mm spheres (about 2 200);
- *   5k       the same material with 0.33-0.37 mm spheres at porosity 0.50 (about 5 300).
- * Per specimen: particles, free (integrated) particles, intact bonds; median over
- * runs of DEM steps alone: dem_*_particle_steps_per_s (every particle of the
- * model, gripped ones included, as DEM codes count them), _free_particle_steps_per_s,
- * _bonds_per_s, _us_per_step; a whole test to fracture of the DEM alone
- * (dem_*_realtime_factor_dem_only) and of the whole machine, firmware, plant and
- * console in lockstep (dem_*_realtime_factor): machine seconds per wall second.
- * The issue's three names (dem_particle_steps_per_s, dem_bonds_per_s,
- * dem_realtime_factor) repeat the default specimen's figures. Then the cost per
- * step at 1 000 to 107 000 particles, the ratios for ten times the particles,
- * and callgrind's instructions per step. One
- * core: nothing here is threaded. --once-default runs one whole-machine test of
- * the default specimen and prints its ticks (callgrind). */
+ * Prints one line per figure, `bench: NAME VALUE UNIT`. For every instruction-set
+ * path this processor has (TENSILE_SIMD forced to each; the others are reported
+ * as skipped), with the path's name as the suffix:
+ *   dem_particle_steps_per_s_PATH, dem_free_particle_steps_per_s_PATH (free
+ *   spheres only), dem_bonds_per_s_PATH: the default specimen (0.43-0.5 mm
+ *   spheres, about 2 200, of which 1 400 in the grips, as DEM codes count them),
+ *   median of runs of DEM steps alone on one thread;
+ *   dem_thread_speedup_2_PATH: the same steps on two threads against one;
+ *   dem_realtime_factor_PATH: a whole test to fracture of the whole machine,
+ *   firmware, plant and console in lockstep, the DEM on every core (its
+ *   automatic thread count), machine seconds per wall second; _1core: on one;
+ *   dem_5k_realtime_factor_PATH: the same for 0.33-0.37 mm spheres (about 5 300);
+ *   dem_53k_realtime_factor_PATH: the first 2 s of a test of 0.15-0.17 mm
+ *   spheres (about 53 000; a whole one takes minutes).
+ * Then the same names without the suffix for the path auto picks, the 5k
+ * model's steps on one core (the figure set beside LAMMPS), the DEM alone to
+ * fracture, the cost per step at 1 000 to 107 000 particles, the ratios for
+ * ten times the particles, and callgrind's instructions per step.
+ * --steps-only: the step figures alone; --once-default: one whole-machine
+ * test of the default specimen on one thread, printing its ticks (callgrind). */
 #include <stdio.h>                    /* printf, popen */
 #include <stdlib.h>                   /* qsort, exit, atol, system */
 #include <string.h>                   /* strcmp, strcpy */
@@ -112,30 +117,40 @@ static double seconds_per_step(dem_specimen_t *s, long ticks, long *t)
     return wall / (double)(b.steps - a.steps);
 }
 
-static void steps(const spec_t *sp, int runs, long ticks)
+typedef struct {
+    size_t particles, free, bonds;
+    double s_per_step;
+} step_figures_t;
+
+/* Median seconds per DEM step on `threads` threads (the path: TENSILE_SIMD). */
+static step_figures_t steps(const spec_t *sp, int runs, long ticks, int threads)
 {
     dem_specimen_config_t c = config(sp);
+    c.model.threads = threads;
     dem_specimen_t *s = make(&c, sp);
-    dem_specimen_stats_t st;
-    dem_specimen_stats(s, &st);
     double per[32];
     long t = 0;
     for (int r = 0; r < runs; r++)
         per[r] = seconds_per_step(s, ticks, &t);
-    double sec = median(per, runs);
+    dem_specimen_stats_t st;
     dem_specimen_stats(s, &st);
-    printf("bench: dem_%s_particles %zu particles\n", sp->name, st.particles);
-    printf("bench: dem_%s_free_particles %zu particles\n", sp->name, st.free);
-    printf("bench: dem_%s_bonds %zu bonds\n", sp->name, st.bonds_intact);
-    printf("bench: dem_%s_particle_steps_per_s %.3g particle_steps/s\n", sp->name, st.particles / sec);
-    printf("bench: dem_%s_free_particle_steps_per_s %.3g particle_steps/s\n", sp->name, st.free / sec);
-    printf("bench: dem_%s_bonds_per_s %.3g bond_steps/s\n", sp->name, st.bonds_intact / sec);
-    printf("bench: dem_%s_us_per_step %.1f us\n", sp->name, sec * 1e6);
-    if (strcmp(sp->name, "default") == 0) { /* the names, for the default specimen */
-        printf("bench: dem_particle_steps_per_s %.3g particle_steps/s\n", st.particles / sec);
-        printf("bench: dem_bonds_per_s %.3g bond_steps/s\n", st.bonds_intact / sec);
-    }
+    step_figures_t f = { st.particles, st.free, st.bonds_intact, median(per, runs) };
     dem_specimen_destroy(s);
+    return f;
+}
+
+/* The figures of one specimen's steps; suffix "" or "_PATH". */
+static void print_steps(const char *name, const char *suffix, const step_figures_t *f)
+{
+    printf("bench: dem_%s_particles%s %zu particles\n", name, suffix, f->particles);
+    printf("bench: dem_%s_free_particles%s %zu particles\n", name, suffix, f->free);
+    printf("bench: dem_%s_bonds%s %zu bonds\n", name, suffix, f->bonds);
+    printf("bench: dem_%s_particle_steps_per_s%s %.3g particle_steps/s\n", name, suffix,
+           f->particles / f->s_per_step);
+    printf("bench: dem_%s_free_particle_steps_per_s%s %.3g particle_steps/s\n", name, suffix,
+           f->free / f->s_per_step);
+    printf("bench: dem_%s_bonds_per_s%s %.3g bond_steps/s\n", name, suffix, f->bonds / f->s_per_step);
+    printf("bench: dem_%s_us_per_step%s %.1f us\n", name, suffix, f->s_per_step * 1e6);
 }
 
 /* The DEM alone pulled at 5 mm/min until it has fractured and the force is down
@@ -166,22 +181,26 @@ static run_t run;
  * `tensile run --specimen dem` makes it (the radii and porosity set as a user
  * would). Returns the real-time factor; ticks and the DEM's share of the wall
  * time are set. */
-static double whole_test(const spec_t *sp, unsigned long long *ticks, double *dem_share)
+static double whole_test(const spec_t *sp, int threads, double max_time_s, unsigned long long *ticks,
+                         double *dem_share)
 {
     static run_config_t cfg;
     char err[512];
     run_config_defaults(&cfg);
-    const struct { hparam_id_t id; double v; } keys[3] = {
+    const struct { hparam_id_t id; double v; } keys[4] = {
         { HPARAM_DEM_RADIUS_MIN_MM, sp->rmin_mm },
         { HPARAM_DEM_RADIUS_MAX_MM, sp->rmax_mm },
         { HPARAM_DEM_POROSITY, sp->porosity },
+        { HPARAM_DEM_THREADS, threads },
     };
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < 4; k++) {
         cfg.settings.hp.v[keys[k].id] = keys[k].v;
         cfg.settings.hp_set[keys[k].id] = true;
     }
     cfg.seed = 1;
     strcpy(cfg.specimen, "dem");
+    if (max_time_s > 0.0)
+        cfg.max_time_s = max_time_s;
     if (run_open(&run, &cfg, NULL, err, sizeof err) != 0) {
         fprintf(stderr, "bench_dem: %s\n", err);
         exit(1);
@@ -190,12 +209,12 @@ static double whole_test(const spec_t *sp, unsigned long long *ticks, double *de
     while (run_tick(&run)) {
     }
     double wall = now_s() - t0;
-    if (run.console.phase != CONSOLE_DONE) {
+    if (max_time_s <= 0.0 && run.console.phase != CONSOLE_DONE) {
         fprintf(stderr, "bench_dem: the test did not complete: %s\n", run.console.error);
         exit(1);
     }
     specimen_dem_stats_t st;
-    if (specimen_dem_stats(run.specimen, &st) != 0 || !st.dem.broken) {
+    if (specimen_dem_stats(run.specimen, &st) != 0 || (max_time_s <= 0.0 && !st.dem.broken)) {
         fprintf(stderr, "bench_dem: the DEM specimen did not fracture\n");
         exit(1);
     }
@@ -331,6 +350,52 @@ static void scaling(void)
     }
 }
 
+/* The figures of one instruction-set path (TENSILE_SIMD set to it): steps on
+ * one and two threads, whole tests on every core and on one. */
+typedef struct {
+    step_figures_t one, two;
+    double rt_all, rt_1core, rt_5k;
+} path_figures_t;
+
+static path_figures_t path_figures(const char *path, bool steps_only, bool quick)
+{
+    path_figures_t f = { 0 };
+    char suffix[32];
+    snprintf(suffix, sizeof suffix, "_%s", path);
+    f.one = steps(&specimens[0], quick ? 3 : 7, 1000, 1);
+    f.two = steps(&specimens[0], quick ? 3 : 7, 1000, 2);
+    print_steps("default", suffix, &f.one);
+    printf("bench: dem_particle_steps_per_s%s %.3g particle_steps/s\n", suffix,
+           f.one.particles / f.one.s_per_step);
+    printf("bench: dem_free_particle_steps_per_s%s %.3g particle_steps/s\n", suffix,
+           f.one.free / f.one.s_per_step);
+    printf("bench: dem_bonds_per_s%s %.3g bond_steps/s\n", suffix, f.one.bonds / f.one.s_per_step);
+    printf("bench: dem_thread_speedup_2%s %.2f x\n", suffix, f.one.s_per_step / f.two.s_per_step);
+    if (steps_only)
+        return f;
+    unsigned long long ticks;
+    double share;
+    f.rt_all = whole_test(&specimens[0], 0, 0.0, &ticks, &share);
+    printf("bench: dem_realtime_factor%s %.2f machine_s_per_wall_s\n", suffix, f.rt_all);
+    printf("bench: dem_whole_test_dem_share%s %.1f %%\n", suffix, 100.0 * share);
+    f.rt_1core = whole_test(&specimens[0], 1, 0.0, &ticks, &share);
+    printf("bench: dem_realtime_factor_1core%s %.2f machine_s_per_wall_s\n", suffix, f.rt_1core);
+    f.rt_5k = whole_test(&specimens[1], 0, 0.0, &ticks, &share);
+    printf("bench: dem_5k_realtime_factor%s %.2f machine_s_per_wall_s\n", suffix, f.rt_5k);
+    return f;
+}
+
+/* The first two seconds of machine time of a whole test of the 53 000-sphere
+ * model (a whole one takes minutes): its real-time factor on every core. */
+static void big_test(const char *suffix)
+{
+    static const spec_t big = { "53k", 0.1523, 0.1726, 0.50, 0 };
+    unsigned long long ticks;
+    double share;
+    const double f = whole_test(&big, 0, 2.0, &ticks, &share);
+    printf("bench: dem_53k_realtime_factor%s %.2f machine_s_per_wall_s\n", suffix, f);
+}
+
 int main(int argc, char **argv)
 {
     int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
@@ -348,25 +413,53 @@ int main(int argc, char **argv)
     if (argc > 1 && strcmp(argv[1], "--once-default") == 0) {
         unsigned long long ticks;
         double share;
-        whole_test(&specimens[0], &ticks, &share);
+        whole_test(&specimens[0], 1, 0.0, &ticks, &share);
         printf("ticks %llu\n", ticks);
         return 0;
     }
-    for (size_t k = 0; k < sizeof specimens / sizeof specimens[0]; k++) {
-        steps(&specimens[k], quick ? 3 : 7, k == 0 ? 1000 : 400);
-        if (steps_only)
+    const char *cpu = getenv("TENSILE_BENCH_CPU"); /* tools/bench.sh names the processor */
+    printf("bench: dem_cpu %s\n", cpu != NULL && cpu[0] ? cpu : "unknown");
+    printf("bench: dem_cores %d cores\n", dem_threads_available());
+    /* Every path this processor has, each forced by TENSILE_SIMD; then the
+     * issue's plain names: the path auto picks (what a user gets). */
+    const char *asked = getenv("TENSILE_SIMD");
+    path_figures_t best = { 0 };
+    for (int p = 0; p < DEM_SIMD_PATHS; p++) {
+        if (!dem_simd_supported((dem_simd_t)p)) {
+            printf("bench: SKIP dem %s path: not on this processor or build\n",
+                   dem_simd_name((dem_simd_t)p));
             continue;
-        dem_only(&specimens[k]);
-        unsigned long long ticks;
-        double share;
-        double f = whole_test(&specimens[k], &ticks, &share);
-        printf("bench: dem_%s_realtime_factor %.2f machine_s_per_wall_s\n", specimens[k].name, f);
-        if (k == 0)
-            printf("bench: dem_realtime_factor %.2f machine_s_per_wall_s\n", f);
-        printf("bench: dem_%s_whole_test_machine_time %.2f s\n", specimens[k].name, ticks * 1e-3);
-        printf("bench: dem_%s_whole_test_dem_share %.1f %%\n", specimens[k].name, 100.0 * share);
+        }
+        setenv("TENSILE_SIMD", dem_simd_name((dem_simd_t)p), 1);
+        path_figures_t f = path_figures(dem_simd_name((dem_simd_t)p), steps_only, quick);
+        if ((dem_simd_t)p == dem_simd_best())
+            best = f;
+        if (!steps_only && !quick && (dem_simd_t)p != DEM_SIMD_SCALAR) {
+            char suffix[32];
+            snprintf(suffix, sizeof suffix, "_%s", dem_simd_name((dem_simd_t)p));
+            big_test(suffix);
+        }
     }
-    if (!quick && !steps_only) {
+    if (asked != NULL)
+        setenv("TENSILE_SIMD", asked, 1);
+    else
+        unsetenv("TENSILE_SIMD");
+    printf("bench: dem_auto_path %s\n", dem_simd_name(dem_simd_best()));
+    print_steps("default", "", &best.one);
+    printf("bench: dem_particle_steps_per_s %.3g particle_steps/s\n",
+           best.one.particles / best.one.s_per_step);
+    printf("bench: dem_bonds_per_s %.3g bond_steps/s\n", best.one.bonds / best.one.s_per_step);
+    printf("bench: dem_thread_speedup_2 %.2f x\n", best.one.s_per_step / best.two.s_per_step);
+    /* The 5 300-sphere model's steps on one core: the figure LAMMPS is set beside. */
+    const step_figures_t five = steps(&specimens[1], quick ? 3 : 7, 400, 1);
+    print_steps("5k", "", &five);
+    if (steps_only)
+        return 0;
+    printf("bench: dem_realtime_factor %.2f machine_s_per_wall_s\n", best.rt_all);
+    printf("bench: dem_realtime_factor_1core %.2f machine_s_per_wall_s\n", best.rt_1core);
+    printf("bench: dem_5k_realtime_factor %.2f machine_s_per_wall_s\n", best.rt_5k);
+    dem_only(&specimens[0]);
+    if (!quick) {
         scaling();
         instructions(argv[0]);
     }

@@ -4,6 +4,7 @@
 #include <stdio.h>          /* snprintf */
 #include <stdlib.h>         /* calloc, realloc, free */
 #include <string.h>         /* memset, memcpy */
+#include <time.h>           /* clock_gettime: the automatic thread count */
 #include "dem_grid.h"       /* dem_grid_t, the bond search */
 #include "dem_internal.h"   /* struct dem, the kernels */
 #include "dem_rng.h"        /* dem_rng_t, the strength scatter */
@@ -357,7 +358,7 @@ static int make_bonds(dem_t *d, uint64_t seed)
     /* The contact-bond pass works in blocks and sums runs; the parallel one does not. */
     if (kind == DEM_PAIRS_BOND && dem_force_blocks_make(d) != 0)
         return -1;
-    d->scratch = malloc((size_t)d->threads * 8 * DEM_BOND_BLOCK * sizeof *d->scratch);
+    d->scratch = malloc((size_t)d->threads_max * 8 * DEM_BOND_BLOCK * sizeof *d->scratch);
     d->brk_cap = b->n + 1;
     d->brk_idx = malloc(d->brk_cap * sizeof *d->brk_idx);
     d->brk_mode = malloc(d->brk_cap * sizeof *d->brk_mode);
@@ -403,7 +404,10 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
         goto oom;
     d->cfg = *cfg;
     d->path = path;
-    d->threads = cfg->threads > 0 ? cfg->threads : dem_threads_available();
+    d->threads_max = cfg->threads > 0 ? cfg->threads : dem_threads_available();
+    d->threads = d->threads_max;
+    d->adapt.on = cfg->threads == 0 && d->threads_max > 1;
+    d->adapt.trying = true; /* the first window is short: the other count soon measured */
     const size_t n = in->n;
     d->n = n;
     double **arrays[] = { &d->x, &d->y, &d->z, &d->vx, &d->vy, &d->vz, &d->wx, &d->wy, &d->wz,
@@ -715,8 +719,8 @@ kick_drift_body(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS, cons
     }
 KICK_DRIFT(kick_drift_scalar, )
 #if defined(__x86_64__) && defined(__GNUC__)
-KICK_DRIFT(kick_drift_avx2, __attribute__((target("avx2"))))
-KICK_DRIFT(kick_drift_avx512, __attribute__((target("avx512f"))))
+KICK_DRIFT(kick_drift_avx2, __attribute__((target("arch=x86-64-v3"))))
+KICK_DRIFT(kick_drift_avx512, __attribute__((target("arch=x86-64-v4"))))
 #endif
 
 typedef double (*kick_drift_fn)(size_t, size_t, double, double, KICK_PARAMS, const double[3],
@@ -847,8 +851,50 @@ static void compute_forces(dem_t *d, bool energy)
 /* One step is kick (with the forces at x(n)), drift to x(n+1), forces at x(n+1):
  * the leapfrog form of velocity Verlet. Between steps positions and forces agree,
  * and velocities are those of the last drift. */
+static double wall_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Steps of the windows of the automatic thread count: long ones on the faster
+ * count, short ones trying the other, so that a change of load (another job
+ * on a core, a desktop waking up) is noticed within a fraction of a second. */
+#define ADAPT_USE_STEPS 2000
+#define ADAPT_TRY_STEPS 200
+
+/* With threads left to the model (0), every thread or one, whichever steps
+ * faster now: on a busy machine a thread that waits at every pass for a core
+ * makes the step many times slower than one thread alone. Only the speed
+ * changes: any count gives the same bits. */
+static void adapt_threads(dem_t *d, long nsteps, double seconds)
+{
+    dem_thread_adapt_t *a = &d->adapt;
+    const int k = d->threads > 1;
+    a->steps_on[k] += (uint64_t)nsteps;
+    a->win_s += seconds;
+    a->win_steps += (uint64_t)nsteps;
+    if (a->win_steps < (a->trying ? ADAPT_TRY_STEPS : ADAPT_USE_STEPS))
+        return;
+    a->cost_s[k] = a->win_s / (double)a->win_steps;
+    a->win_s = 0.0;
+    a->win_steps = 0;
+    const int other = !k;
+    if (a->trying || !(a->cost_s[other] > 0.0)) {
+        /* A try just ended (or the other count is unmeasured): take the faster. */
+        const int best = a->cost_s[other] > 0.0 && a->cost_s[other] < a->cost_s[k] ? other : k;
+        a->trying = !(a->cost_s[other] > 0.0); /* measure the other first */
+        d->threads = (a->trying ? other : best) ? d->threads_max : 1;
+    } else { /* a long window ended: try the other count for a short one */
+        a->trying = true;
+        d->threads = other ? d->threads_max : 1;
+    }
+}
+
 void dem_step(dem_t *d, long nsteps, bool energy)
 {
+    const double t0 = d->adapt.on ? wall_s() : 0.0;
     for (long s = 0; s < nsteps; s++) {
         const bool e = energy && s == nsteps - 1;
         if (e) /* at x(n), with the kick's kinetic: found by the last step's force pass */
@@ -867,6 +913,8 @@ void dem_step(dem_t *d, long nsteps, bool energy)
                 d->gf_sum[g][k] += d->gf[g][k];
         d->gf_steps++;
     }
+    if (d->adapt.on)
+        adapt_threads(d, nsteps, wall_s() - t0);
 }
 
 /* Elastic energy of every bond and contact at the present positions:
@@ -931,7 +979,14 @@ dem_simd_t dem_simd(const dem_t *d)
 
 int dem_threads(const dem_t *d)
 {
-    return d->threads;
+    return d->threads_max;
+}
+
+double dem_threads_share(const dem_t *d)
+{
+    const uint64_t all = d->adapt.steps_on[0] + d->adapt.steps_on[1];
+    return d->adapt.on ? (all ? (double)d->adapt.steps_on[1] / (double)all : 1.0)
+                       : (d->threads_max > 1 ? 1.0 : 0.0);
 }
 
 int dem_threads_available(void)

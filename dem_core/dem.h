@@ -182,9 +182,15 @@ void dem_stats(const dem_t *d, dem_stats_t *s);
  * processor or the build lacks it. */
 int dem_set_simd(dem_t *d, dem_simd_t path, char *err, size_t err_len);
 dem_simd_t dem_simd(const dem_t *d);
-/* Threads the step runs on, and how many cores this process may use. */
+/* Threads the step may run on (the configured count, or every core), how
+ * many cores this process may use, and the share of the steps so far that
+ * ran on them: with threads 0 the model runs each stretch of steps on one
+ * thread or on all, whichever is faster at the time (every count gives the
+ * same bits; on a busy machine, threads that wait for a core at every pass
+ * are slower than one). */
 int dem_threads(const dem_t *d);
 int dem_threads_available(void);
+double dem_threads_share(const dem_t *d);
 void dem_particle(const dem_t *d, size_t id, dem_particle_t *p);
 /* Bonds: k < bonds_made; intact ones first, then the broken in order of breaking. */
 void dem_bond(const dem_t *d, size_t k, dem_bond_info_t *b);

@@ -22,6 +22,7 @@ VEC_INLINE void VN(store)(double *p, V v)
 VEC_INLINE V VN(splat)(double x)
 {
     V v;
+#pragma GCC unroll 8
     for (int l = 0; l < VW; l++)
         v[l] = x;
     return v;
@@ -32,6 +33,7 @@ VEC_INLINE V VN(splat)(double x)
 VEC_INLINE V VN(sqrt)(V a)
 {
     V r;
+#pragma GCC unroll 8
     for (int l = 0; l < VW; l++)
         r[l] = __builtin_sqrt(a[l]);
     return r;
@@ -40,6 +42,7 @@ VEC_INLINE V VN(sqrt)(V a)
 VEC_INLINE V VN(gather)(const double *a, const uint32_t *idx)
 {
     V v;
+#pragma GCC unroll 8
     for (int l = 0; l < VW; l++)
         v[l] = a[idx[l]];
     return v;
@@ -54,6 +57,7 @@ VEC_INLINE V VN(and)(V a, VM m)
 VEC_INLINE int VN(any)(VM m)
 {
     int64_t o = 0;
+#pragma GCC unroll 8
     for (int l = 0; l < VW; l++)
         o |= m[l];
     return o != 0;
@@ -74,11 +78,12 @@ VEC_INLINE size_t VN(bond_pass)(dem_bond_block_t *blk, const bond_pass_t *a, siz
     }
     size_t k8 = k0;
     for (; k8 + 8 <= n; k8 += 8) {
+#pragma GCC unroll 2
         for (int g = 0; g < GROUPS; g++) {
             const size_t k = k8 + (size_t)(VW * g);
             V pi[8], pj[8]; /* x y z vx vy vz wx wy of each bond's i and j */
-            RECORDS_TO_LANES(a->ps, DEM_PS_STRIDE, a->bi + k, pi);
-            RECORDS_TO_LANES(a->ps, DEM_PS_STRIDE, a->bj + k, pj);
+            RECORDS_TO_LANES(a->ps, a->bi + k, pi);
+            RECORDS_TO_LANES(a->ps, a->bj + k, pj);
             const V wzi = VN(gather)(a->wz, a->bi + k), wzj = VN(gather)(a->wz, a->bj + k);
             const V ex = pj[0] - pi[0], ey = pj[1] - pi[1], ez = pj[2] - pi[2];
             const V dist = VN(sqrt)(ex * ex + ey * ey + ez * ez), inv = one / dist;
@@ -143,13 +148,17 @@ VEC_INLINE void VN(records)(dem_t *d, size_t i0, size_t i1)
     const double *const src[8] = { d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy };
     size_t i = i0;
     for (; i + 4 <= i1; i += 4) {
+#pragma GCC unroll 2
         for (int half = 0; half < 2; half++) {
             vd4 lanes[4], rec[4];
+#pragma GCC unroll 4
             for (int c = 0; c < 4; c++)
                 memcpy(&lanes[c], src[4 * half + c] + i, sizeof lanes[c]);
             vd4_transpose(lanes, rec);
-            for (int l = 0; l < 4; l++)
-                memcpy(ps + DEM_PS_STRIDE * (i + (size_t)l) + 4 * half, &rec[l], sizeof rec[l]);
+#pragma GCC unroll 4
+            for (int l = 0; l < 4; l++) /* records are 64-byte aligned */
+                *(vd4 *)__builtin_assume_aligned(ps + DEM_PS_STRIDE * (i + (size_t)l) + 4 * half,
+                                                 32) = rec[l];
         }
     }
     for (; i < i1; i++)

@@ -16,7 +16,7 @@
 #include <stdlib.h>         /* malloc, calloc, free */
 #include <string.h>         /* memcpy */
 #include "dem_internal.h"   /* struct dem, dem_pairs_t, dem_bond_block_t */
-#include "dem_vec.h"        /* vd: the portable vector type */
+#include "dem_vec.h"        /* vd4, vd8: the portable vector types */
 #ifdef _OPENMP
 #include <omp.h>            /* omp_get_thread_num */
 #endif
@@ -139,6 +139,8 @@ static void bond_pass_c(dem_bond_block_t *blk, const bond_pass_t *a, size_t k0, 
  * writes the free spheres' records as it goes, the bond pass those of the
  * group members in touch. */
 
+_Static_assert(DEM_PS_STRIDE == DEM_VEC_RECORD, "the records dem_vec.h loads are the model's");
+
 /* Pass 1 and the record writer at each vector width (dem_bond_vec.inc). */
 #define VW 4
 #define V vd4
@@ -180,8 +182,8 @@ static void bond_pass_c(dem_bond_block_t *blk, const bond_pass_t *a, size_t k0, 
     }
 
 #if defined(__x86_64__) && defined(__GNUC__)
-VECTOR_PASS(bond_pass_avx2, 4, __attribute__((target("avx2"))))
-VECTOR_PASS(bond_pass_avx512, 8, __attribute__((target("avx512f"))))
+VECTOR_PASS(bond_pass_avx2, 4, __attribute__((target("arch=x86-64-v3"))))
+VECTOR_PASS(bond_pass_avx512, 8, __attribute__((target("arch=x86-64-v4"))))
 #endif
 #if defined(__aarch64__)
 VECTOR_PASS(bond_pass_neon, 4, ) /* Advanced SIMD is aarch64's baseline */
@@ -384,25 +386,26 @@ static void scatter_block(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a,
     const uint32_t span = hi - lo;
     uint32_t cur = b->i[k0];
     double sfx = 0.0, sfy = 0.0, sfz = 0.0, stx = 0.0, sty = 0.0, stz = 0.0;
-    for (size_t m = k0; m <= k1; m++) {
-        const uint32_t i = m < k1 ? b->i[m] : cur + 1; /* past the end: flush the last run */
+#define FLUSH_RUN()                                                                                \
+    do {                                                                                           \
+        if (cur - lo < span) {                                                                     \
+            fx[cur] += sfx;                                                                        \
+            fy[cur] += sfy;                                                                        \
+            fz[cur] += sfz;                                                                        \
+            tx[cur] += stx;                                                                        \
+            ty[cur] += sty;                                                                        \
+            tz[cur] += stz;                                                                        \
+        } else {                                                                                   \
+            spill(blk, cur, sfx, sfy, sfz, stx, sty, stz);                                         \
+        }                                                                                          \
+    } while (0)
+    for (size_t m = k0; m < k1; m++) {
+        const uint32_t i = b->i[m], j = b->j[m];
         if (i != cur) {
-            if (cur - lo < span) {
-                fx[cur] += sfx;
-                fy[cur] += sfy;
-                fz[cur] += sfz;
-                tx[cur] += stx;
-                ty[cur] += sty;
-                tz[cur] += stz;
-            } else {
-                spill(blk, cur, sfx, sfy, sfz, stx, sty, stz);
-            }
+            FLUSH_RUN();
             sfx = sfy = sfz = stx = sty = stz = 0.0;
             cur = i;
         }
-        if (m == k1)
-            break;
-        const uint32_t j = b->j[m];
         const double Fx = a->ofx[m], Fy = a->ofy[m], Fz = a->ofz[m];
         const double qx = a->oqx[m], qy = a->oqy[m], qz = a->oqz[m];
         const double ai = a->oai[m], aj = a->oaj[m];
@@ -423,6 +426,9 @@ static void scatter_block(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a,
             spill(blk, j, -Fx, -Fy, -Fz, aj * qx, aj * qy, aj * qz);
         }
     }
+    if (k1 > k0)
+        FLUSH_RUN();
+#undef FLUSH_RUN
 }
 
 /* Both passes of block q, on whichever thread runs it. */

@@ -48,6 +48,16 @@ typedef struct {
     double strain[16];        /* its strain energy lane sums: u^2 by lane, then fs^2 */
 } dem_bond_block_t;
 
+/* The automatic thread count (config threads 0): per-step wall time on one
+ * thread [0] and on threads_max [1], over windows of steps. */
+typedef struct {
+    bool on, trying;
+    double cost_s[2];
+    double win_s;
+    uint64_t win_steps;
+    uint64_t steps_on[2];
+} dem_thread_adapt_t;
+
 struct dem {
     dem_config_t cfg;
     size_t n, nfree;          /* free particles are [0, nfree), groups follow */
@@ -96,7 +106,9 @@ struct dem {
     double *ps;               /* vector bond pass: each sphere's x y z vx vy vz wx wy as one line */
     double strain_next_j;     /* strain energy found by the last force pass that was asked */
     dem_simd_t path;          /* the instruction set of the hot passes (dem_simd.h) */
-    int threads;              /* threads of the step (>= 1) */
+    int threads;              /* threads of the next steps (1 or threads_max) */
+    int threads_max;          /* the configured count, or every core */
+    dem_thread_adapt_t adapt; /* the automatic thread count's measurements */
     /* scratch for breaks found in one step */
     uint32_t *brk_idx;
     uint8_t *brk_mode;

@@ -17,10 +17,10 @@ bool dem_simd_supported(dem_simd_t path)
     case DEM_SIMD_SCALAR:
         return true;
 #if defined(__x86_64__) && defined(__GNUC__)
-    case DEM_SIMD_AVX2:
-        return __builtin_cpu_supports("avx2");
-    case DEM_SIMD_AVX512:
-        return __builtin_cpu_supports("avx512f");
+    case DEM_SIMD_AVX2: /* the x86-64-v3 level: AVX2, FMA, BMI2 (Haswell, Zen 1 on) */
+        return __builtin_cpu_supports("x86-64-v3");
+    case DEM_SIMD_AVX512: /* x86-64-v4: AVX-512 F, BW, CD, DQ, VL (Skylake-SP, Zen 4 on) */
+        return __builtin_cpu_supports("x86-64-v4");
 #endif
 #if defined(__aarch64__)
     case DEM_SIMD_NEON:

@@ -20,8 +20,8 @@
 
 typedef enum {
     DEM_SIMD_SCALAR = 0, /* the reference: one pair at a time, plain C */
-    DEM_SIMD_AVX2,       /* x86-64 with AVX2 (Haswell, Zen 1 and later) */
-    DEM_SIMD_AVX512,     /* x86-64 with AVX-512F (Skylake-SP, Zen 4 and later) */
+    DEM_SIMD_AVX2,       /* x86-64-v3: AVX2 and FMA (Haswell, Zen 1 and later) */
+    DEM_SIMD_AVX512,     /* x86-64-v4: AVX-512 F, BW, CD, DQ, VL (Skylake-SP, Zen 4 on) */
     DEM_SIMD_NEON,       /* aarch64's Advanced SIMD, there on every aarch64 */
     DEM_SIMD_PATHS
 } dem_simd_t;

@@ -4,6 +4,7 @@
 #include <stdio.h>            /* fprintf */
 #include <stdlib.h>           /* strtod, system */
 #include <string.h>           /* strerror */
+#include <time.h>             /* clock_gettime */
 #include "canlog.h"           /* canlog_write */
 #include "cli.h"              /* exit codes */
 #include "cli_options.h"      /* cli_test_option */
@@ -71,6 +72,26 @@ static void dem_notes(const specimen_t *specimen, char *buf, size_t n)
                  "  fracture at %.3f s: %zu broken bonds across it at x = %+.2f mm from the centre (spread %.2f mm)%s\n",
                  d->fracture_time_s, d->fracture_bonds, d->fracture_x_m * 1e3, d->fracture_spread_m * 1e3,
                  d->parted ? ", grips parted" : "");
+}
+
+/* How the DEM was computed and how fast, for the person at the terminal (not
+ * in report.txt: no result depends on it, and the files stay the same). */
+static void dem_speed(const specimen_t *specimen, double machine_s, double wall_s)
+{
+    specimen_dem_stats_t st;
+    if (specimen_dem_stats(specimen, &st) != 0 || !(wall_s > 0.0))
+        return;
+    printf("DEM computed on the %s path, %d thread%s: %.2f s of wall time for %.2f s of machine "
+           "time (real-time factor %.2f; the DEM alone %.2f)\n",
+           st.simd, st.threads, st.threads == 1 ? "" : "s", wall_s, machine_s, machine_s / wall_s,
+           st.realtime_factor);
+}
+
+static double wall_now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 static void plot(const char *dir, bool quiet)
@@ -184,8 +205,10 @@ int cli_run(int argc, char **argv)
     }
     can_mem_set_tap(&run.bus, log_frame, &out);
 
+    const double wall0_s = wall_now_s();
     while (run_tick(&run)) {
     }
+    const double wall_s = wall_now_s() - wall0_s;
 
     const console_t *c = &run.console;
     const char *specimen = cfg.specimen[0] ? cfg.specimen : specimen_default_name;
@@ -200,6 +223,8 @@ int cli_run(int argc, char **argv)
         plot(out_dir, quiet);
     if (!quiet)
         results_write_report(stdout, c, s, specimen, (unsigned long long)cfg.seed, run_time_s(&run), notes);
+    if (!quiet)
+        dem_speed(run.specimen, run_time_s(&run), wall_s);
     if (rc == CLI_EXIT_OK && c->phase != CONSOLE_DONE) {
         fprintf(stderr, "tensile run: test not completed: %s\n",
                 c->phase == CONSOLE_FAILED ? c->error : "machine time ran out (--max-time)");

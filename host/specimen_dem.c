@@ -227,6 +227,12 @@ specimen_t *specimen_dem_create(const char *preset, const dumbbell_t *geometry,
             c.model.bond_model = v == 1.0 ? DEM_BOND_PARALLEL : DEM_BOND_CONTACT;
         }
     }
+    const double threads = params->v[HPARAM_DEM_THREADS];
+    if (threads != (double)(int)threads) {
+        snprintf(err, err_len, "dem_threads: %g is not a whole number of threads", threads);
+        return NULL;
+    }
+    c.model.threads = (int)threads;
     c.pack.seed = seed;
     dem_spec_t *s = calloc(1, sizeof *s);
     if (s == NULL) {
@@ -281,7 +287,9 @@ int specimen_dem_stats(const specimen_t *sp, specimen_dem_stats_t *st)
     if (!specimen_is_dem(sp))
         return -1;
     const dem_spec_t *s = (const dem_spec_t *)sp;
-    *st = (specimen_dem_stats_t){ .wall_s = s->wall_s, .snapshots = s->snapshots };
+    const dem_t *d = dem_specimen_model(s->core);
+    *st = (specimen_dem_stats_t){ .wall_s = s->wall_s, .snapshots = s->snapshots,
+                                  .simd = dem_simd_name(dem_simd(d)), .threads = dem_threads(d) };
     dem_specimen_stats(s->core, &st->dem);
     st->realtime_factor = s->wall_s > 0.0 ? st->dem.time_s / s->wall_s : 0.0;
     snprintf(st->output_error, sizeof st->output_error, "%s", s->output_error);

@@ -51,6 +51,8 @@ typedef struct {
     double realtime_factor;    /* machine seconds per wall second spent stepping */
     double wall_s;             /* wall time spent in step() */
     unsigned snapshots;        /* VTK snapshots written */
+    const char *simd;          /* the instruction-set path of the step (dem_simd.h) */
+    int threads;               /* and its threads */
     char output_error[160];    /* why snapshots stopped; "" when they did not */
 } specimen_dem_stats_t;
 
