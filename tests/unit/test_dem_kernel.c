@@ -91,9 +91,10 @@ static void any_thread_count_gives_the_same_bits(void **state)
     (void)state;
     const dem_simd_t paths[] = { DEM_SIMD_SCALAR, dem_simd_best() };
     for (size_t p = 0; p < sizeof paths / sizeof paths[0]; p++) {
-        for (int threads = 2; threads <= 3; threads++) {
+        for (int threads = 0; threads <= 3; threads += threads == 0 ? 2 : 1) { /* 0: automatic */
             dem_specimen_t *one = specimen(paths[p], 1), *many = specimen(paths[p], threads);
-            assert_int_equal(dem_threads(dem_specimen_model(many)), threads);
+            assert_int_equal(dem_threads(dem_specimen_model(many)),
+                             threads ? threads : dem_threads_available());
             same_bits(one, many);
             dem_specimen_destroy(one);
             dem_specimen_destroy(many);
