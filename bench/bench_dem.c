@@ -417,8 +417,6 @@ int main(int argc, char **argv)
         printf("ticks %llu\n", ticks);
         return 0;
     }
-    const char *cpu = getenv("TENSILE_BENCH_CPU"); /* tools/bench.sh names the processor */
-    printf("bench: dem_cpu %s\n", cpu != NULL && cpu[0] ? cpu : "unknown");
     printf("bench: dem_cores %d cores\n", dem_threads_available());
     /* Every path this processor has, each forced by TENSILE_SIMD; then the
      * issue's plain names: the path auto picks (what a user gets). */

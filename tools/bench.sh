@@ -3,6 +3,12 @@
 # Wall-clock figures are medians of repeated runs (the machine is shared and
 # noisy); instruction counts come from callgrind and repeat exactly.
 set -u
+# Every figure depends on the processor: name it (and its vector extensions).
+cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo 2>/dev/null | head -n 1)
+[ -n "$cpu" ] || cpu=$(uname -m)
+flags=$(grep -m 1 -o -w -E 'avx2|avx512f|asimd' /proc/cpuinfo 2>/dev/null | sort -u | tr '\n' ' ')
+export TENSILE_BENCH_CPU="$cpu ($(nproc) cores; ${flags% })"
+echo "bench: INFO cpu $TENSILE_BENCH_CPU"
 for b in "$@"; do "$b" || echo "bench: FAILED $b"; done
 if ! command -v valgrind >/dev/null 2>&1; then
     echo "bench: SKIP instruction counts: valgrind not installed (apt-get install valgrind)"
