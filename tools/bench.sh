@@ -1,15 +1,23 @@
 #!/bin/sh
 # bench.sh - every benchmark, one line per figure: `bench: NAME VALUE UNIT`.
 # Wall-clock figures are medians of repeated runs (the machine is shared and
-# noisy); instruction counts come from callgrind and repeat exactly.
+# noisy); instruction counts come from callgrind and repeat exactly. LAMMPS
+# runs beside the DEM after the binaries (tools/bench_lammps.sh, docs/dem.md).
 set -u
-for b in "$@"; do "$b" || echo "bench: FAILED $b"; done
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+# Each binary's lines go to the screen as they come (line-buffered where
+# stdbuf is there) and into $tmp/bench.out, where the LAMMPS comparison finds
+# bench_dem's dem_5k_bonds_per_s.
+lb=""
+command -v stdbuf >/dev/null 2>&1 && lb="stdbuf -oL"
+for b in "$@"; do { $lb "$b" || echo "bench: FAILED $b"; } | tee -a "$tmp/bench.out"; done
+# LAMMPS on the same machine in the same run (skipped where it is missing).
+"$(dirname "$0")/bench_lammps.sh" "$tmp/bench.out" || echo "bench: FAILED tools/bench_lammps.sh"
 if ! command -v valgrind >/dev/null 2>&1; then
     echo "bench: SKIP instruction counts: valgrind not installed (apt-get install valgrind)"
     exit 0
 fi
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
 # Instructions per 1 kHz tick, callgrind: ctl_tick with everything it calls,
 # except the HAL calls it makes (the simulator's CAN plumbing, which a board
 # does in peripherals): entering one toggles collection off, leaving it on.

@@ -13,8 +13,9 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #   can-utils: log2asc/canplayer read the CAN log back
 #   user-mode-linux + busybox-static: the guest with real SocketCAN (tools/uml)
 #   python3-can + python3-msgpack: the independent peer of the UDP transport
+#   lammps: the reference code beside the DEM in make bench (tools/bench_lammps.sh)
 optional="gcc-arm-none-eabi libnewlib-arm-none-eabi gnuplot-nox valgrind can-utils
-          user-mode-linux busybox-static python3-can python3-msgpack"
+          user-mode-linux busybox-static python3-can python3-msgpack lammps"
 if [ "${TENSILE_DEPS:-all}" = all ]; then
     for p in $optional; do have "$p" || need="$need $p"; done
 fi
