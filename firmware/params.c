@@ -10,11 +10,33 @@ const param_desc_t param_table[PARAM_COUNT] = {
 };
 
 static int32_t param_values[PARAM_COUNT];
+static int32_t board_default[PARAM_COUNT];
+static bool board_set[PARAM_COUNT];
+
+int32_t param_default(param_id_t id)
+{
+    if (id >= PARAM_COUNT)
+        return 0;
+    return board_set[id] ? board_default[id] : param_table[id].def;
+}
+
+param_status_t param_set_default(param_id_t id, int32_t value)
+{
+    if (id >= PARAM_COUNT)
+        return PARAM_E_UNKNOWN;
+    if (value < param_table[id].min)
+        return PARAM_E_LOW;
+    if (value > param_table[id].max)
+        return PARAM_E_HIGH;
+    board_default[id] = value;
+    board_set[id] = true;
+    return PARAM_OK;
+}
 
 void param_reset(void)
 {
     for (uint32_t i = 0; i < PARAM_COUNT; i++)
-        param_values[i] = param_table[i].def;
+        param_values[i] = param_default((param_id_t)i);
 }
 
 int32_t param_get(param_id_t id)

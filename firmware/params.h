@@ -38,8 +38,17 @@ typedef enum {
 
 extern const param_desc_t param_table[PARAM_COUNT];
 
-/* Load every default. */
+/* Load every default: the table's, or the board's where it set one. */
 void param_reset(void);
+/* The board's default for one parameter, in place of the table's from the next
+ * param_reset() on (ctl_init() and NMT reset-node included), as a controller
+ * board's stored configuration would be: the same firmware on another carrier.
+ * The host runner calls it before ctl_init(); the table (`tensile params`)
+ * keeps the factory value. PARAM_OK, or why not (the value is checked as
+ * param_set() checks it). */
+param_status_t param_set_default(param_id_t id, int32_t value);
+/* The default param_reset() loads. */
+int32_t param_default(param_id_t id);
 int32_t param_get(param_id_t id);
 /* test_running: whether the sequence is outside IDLE (PARAM_IDLE keys refuse then). */
 param_status_t param_set(param_id_t id, int32_t value, bool test_running);

@@ -183,6 +183,38 @@ static void test_sdo_through_the_controller(void **state)
     assert_int_equal(ctl_view()->state, PROTO_STATE_TARE); /* the test goes on */
 }
 
+/* A board's default (tensile firmware's for separate processes) is what the
+ * controller boots with and what NMT reset-node restores; an SDO download
+ * still wins until the next reset; out-of-range defaults are refused. */
+static void test_board_default(void **state)
+{
+    (void)state;
+    assert_int_equal(param_set_default(PARAM_SENSOR_TIMEOUT_MS, 0), PARAM_E_LOW);
+    assert_int_equal(param_set_default(PARAM_SENSOR_TIMEOUT_MS, 1001), PARAM_E_HIGH);
+    assert_int_equal(param_set_default(PARAM_COUNT, 1), PARAM_E_UNKNOWN);
+    assert_int_equal(param_default(PARAM_SENSOR_TIMEOUT_MS), param_table[PARAM_SENSOR_TIMEOUT_MS].def);
+    assert_int_equal(param_set_default(PARAM_SENSOR_TIMEOUT_MS, 100), PARAM_OK);
+    fw_boot();
+    assert_int_equal(param_get(PARAM_SENSOR_TIMEOUT_MS), 100);
+    assert_int_equal(param_get(PARAM_SPEED_UM_PER_MIN), param_table[PARAM_SPEED_UM_PER_MIN].def);
+    fw_steps(5);
+    hal_mock_tx_clear();
+    fw_send_sdo(PROTO_SDO_CCS_UPLOAD, 0x2070, 0, 0);
+    fw_step();
+    assert_int_equal(decode(hal_mock_tx_nth(TX, 0)).data, 100);
+    fw_send_sdo(PROTO_SDO_CCS_DOWNLOAD, 0x2070, 0, 7);
+    fw_step();
+    assert_int_equal(param_get(PARAM_SENSOR_TIMEOUT_MS), 7);
+    fw_send_nmt(PROTO_NMT_RESET_NODE, PROTO_NODE_CONTROLLER);
+    fw_step();
+    assert_int_equal(param_get(PARAM_SENSOR_TIMEOUT_MS), 100);
+    assert_int_equal(param_table[PARAM_SENSOR_TIMEOUT_MS].def, 5); /* the table keeps the factory value */
+    /* the table's value as the board's: as if none had been set */
+    assert_int_equal(param_set_default(PARAM_SENSOR_TIMEOUT_MS, param_table[PARAM_SENSOR_TIMEOUT_MS].def), PARAM_OK);
+    param_reset();
+    assert_int_equal(param_get(PARAM_SENSOR_TIMEOUT_MS), 5);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -191,6 +223,7 @@ int main(void)
         cmocka_unit_test_setup(test_aborts_leave_the_table_unchanged, setup),
         cmocka_unit_test_setup(test_malformed_requests_and_client_abort, setup),
         cmocka_unit_test_setup(test_sdo_through_the_controller, setup),
+        cmocka_unit_test_setup(test_board_default, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
