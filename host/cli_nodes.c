@@ -10,7 +10,13 @@
  * per second, 1000 being real time; each tick is 1 ms of machine time
  * whatever the rate. Between two ticks it reads the bus as frames come, which
  * measures the sensor-frame latency (SYNC sent to SENSOR received). The plant
- * steps once per SYNC and the console counts SYNCs, so neither reads a clock. */
+ * steps once per SYNC and the console counts SYNCs, so neither reads a clock
+ * for the machine's time; the plant reads one only to account for its own
+ * time against the tick (host/plant_timing.h).
+ *
+ * The sensor timeout of separate processes is NODES_SENSOR_TIMEOUT_MS, not the
+ * lockstep run's 5 ms: the firmware boots with it (a board default) and the
+ * console downloads it unless --set says otherwise (docs/transports.md). */
 #include <errno.h>             /* errno */
 #include <getopt.h>            /* getopt_long */
 #include <inttypes.h>          /* PRIu64 */
@@ -31,6 +37,7 @@
 #include "paced.h"             /* paced_*, paced_hist_* */
 #include "plant.h"             /* plant_t */
 #include "plant_node.h"        /* plant_node_t */
+#include "plant_timing.h"      /* plant_timing_t, plant_probe_t */
 #include "results_out.h"       /* results_write_report */
 #include "run.h"               /* run_calibrate */
 #include "run_output.h"        /* run_output_*: the console's files */
@@ -38,6 +45,11 @@
 #include "specimen_factory.h"  /* specimen_create */
 
 /* ---- shared ------------------------------------------------------------------- */
+/* The separate processes' sensor timeout: above the scheduling stalls of a
+ * shared or loaded host (up to ~33 ms measured, docs/transports.md), below the
+ * 300 ms heartbeat timeout. The lockstep run keeps the table's 5 ms. */
+#define NODES_SENSOR_TIMEOUT_MS 100
+
 static volatile sig_atomic_t stop_requested;
 
 static void on_stop_signal(int sig)
@@ -132,6 +144,8 @@ typedef struct {
     bool awaiting_sensor;
     paced_hist_t sensor_latency;
     uint32_t sensor_late; /* SENSOR frames read only once the next tick had begun */
+    uint64_t syncs, sensors; /* SYNCs sent, SENSOR frames received */
+    uint64_t behind_max;     /* the most SYNCs unanswered when another went out */
 } fw_port_t;
 
 static can_status_t fw_send(can_port_t *port, const struct can_frame *f)
@@ -141,6 +155,13 @@ static can_status_t fw_send(can_port_t *port, const struct can_frame *f)
     if (f->can_id == PROTO_ID_SYNC && st == CAN_OK) {
         fp->sync_sent_ns = paced_now_ns();
         fp->awaiting_sensor = true;
+        /* The plant's backlog, exactly: every SYNC gets one SENSOR (a lost one
+         * shows as a gap in its sequence counter). */
+        uint64_t answered = fp->sensors + hal_sim_stats()->seq_gaps;
+        uint64_t unanswered = fp->syncs > answered ? fp->syncs - answered : 0;
+        if (fp->sensors > 0 && unanswered > fp->behind_max)
+            fp->behind_max = unanswered;
+        fp->syncs++;
     }
     port->stats = fp->bus->stats;
     return st;
@@ -148,6 +169,11 @@ static can_status_t fw_send(can_port_t *port, const struct can_frame *f)
 
 static void stamp(fw_port_t *fp, const struct can_frame *f)
 {
+    if (f->can_id == PROTO_ID_SENSOR) {
+        if (fp->sensors == 0)
+            fp->syncs = 1; /* the SYNCs before the plant joined the bus were nobody's to answer */
+        fp->sensors++;
+    }
     if (f->can_id == PROTO_ID_SENSOR && fp->awaiting_sensor) {
         paced_hist_add(&fp->sensor_latency, paced_now_ns() - fp->sync_sent_ns);
         fp->awaiting_sensor = false;
@@ -276,6 +302,9 @@ int cli_firmware(int argc, char **argv)
     if (realtime)
         paced_rt_enter(&rt, 80); /* above the plant's: the tick is the time base */
     hal_sim_attach(&fp.port);
+    /* From the first SENSOR on, before any console has configured it: a stall
+     * of the plant's process in that window must not fault the controller. */
+    param_set_default(PARAM_SENSOR_TIMEOUT_MS, NODES_SENSOR_TIMEOUT_MS);
     ctl_init();
     static paced_t clk;
     paced_init(&clk, (int64_t)(1e9 / rate_hz), paced_now_ns());
@@ -324,6 +353,9 @@ int cli_firmware(int argc, char **argv)
            who, sensor.p50_us, who, sensor.p99_us, who, sensor.max_us, who, sensor.count, who, fp.sensor_late);
     printf("%s: sensor_seq_gaps %u samples\n%s: samples_overwritten %u\n%s: hal_fifo_overruns %u\n",
            who, hs->seq_gaps, who, hs->samples_overwritten, who, hs->fifo_overruns);
+    printf("%s: sensor_behind_max %" PRIu64 " ticks (SYNCs unanswered when the next went out)\n", who,
+           fp.behind_max);
+    printf("%s: sensor_timeout %d ms\n", who, (int)param_get(PARAM_SENSOR_TIMEOUT_MS));
     printf("%s: state %s\n%s: fault %s\n", who, proto_state_name(v->state), who, proto_emcy_name(v->fault_code));
     print_port_stats(who, &link);
     busload_machine_cfg_t bc;
@@ -338,15 +370,102 @@ int cli_firmware(int argc, char **argv)
 }
 
 /* ---- the plant ---------------------------------------------------------------- */
+/* The plant's port, as plant_node sees it: the bus, with the time of each SYNC
+ * taken off it and of each SENSOR sent, for plant_timing (the node itself
+ * reads no clock). A plant far behind says so on stderr as it happens, at
+ * most once a second, as well as in its figures at the end. */
+#define PLANT_WARN_TICKS 5 /* behind by this many ticks: say so */
+typedef struct {
+    can_port_t port;
+    can_port_t *bus;
+    plant_timing_t timing;
+    int64_t warned_ns;
+    uint32_t warnings;
+    uint32_t syncs;
+} plant_port_t;
+
+static bool is_id(const struct can_frame *f, uint32_t id)
+{
+    return !(f->can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_RTR_FLAG)) && (f->can_id & CAN_SFF_MASK) == id;
+}
+
+static can_status_t pp_recv(can_port_t *port, struct can_frame *f)
+{
+    plant_port_t *pp = port->backend;
+    can_status_t st = can_recv(pp->bus, f);
+    if (st == CAN_EMPTY)
+        plant_timing_empty(&pp->timing);
+    else if (st == CAN_OK && is_id(f, PROTO_ID_SYNC)) {
+        plant_timing_sync(&pp->timing, paced_now_ns());
+        pp->syncs++;
+    }
+    port->stats = pp->bus->stats;
+    return st;
+}
+
+static can_status_t pp_send(can_port_t *port, const struct can_frame *f)
+{
+    plant_port_t *pp = port->backend;
+    can_status_t st = can_send(pp->bus, f);
+    if (is_id(f, PROTO_ID_SENSOR)) {
+        int64_t now = paced_now_ns();
+        plant_timing_t *t = &pp->timing;
+        int64_t answer = plant_timing_sensor(t, now);
+        if (!t->stepped && answer >= PLANT_WARN_TICKS * t->period_ns &&
+            (pp->warnings == 0 || now - pp->warned_ns >= 1000000000)) {
+            paced_summary_t step;
+            paced_hist_summary(&t->step, &step);
+            fprintf(stderr,
+                    "tensile plant: behind the firmware: SYNC %u answered %.1f ms after it came "
+                    "(steps so far p99 %" PRId64 " us, max %" PRId64 " us, of the %" PRId64 " us tick)\n",
+                    pp->syncs, answer * 1e-6, step.p99_us, step.max_us, t->period_ns / 1000);
+            pp->warned_ns = now;
+            pp->warnings++;
+        }
+    }
+    port->stats = pp->bus->stats;
+    return st;
+}
+
+static const can_port_ops_t plant_port_ops = { .send = pp_send, .recv = pp_recv, .wait = NULL };
+
+/* What to change when the plant cannot keep the tick: printed with the probe's
+ * figures (the keys named exist in this build). */
+static void plant_advice(FILE *out, const plant_probe_t *pr, const paced_rt_t *rt, bool realtime, bool dem)
+{
+    fprintf(out, "tensile plant: to keep the tick:\n");
+    if (pr->shared || !pr->fifo)
+        fprintf(out, "  - %s (the step took %" PRId64 " us of wall time for %" PRId64 " us of CPU time)\n",
+                realtime && !rt->fifo ? "SCHED_FIFO was refused: run the plant as root or with CAP_SYS_NICE"
+                : !realtime ? "drop --no-realtime (SCHED_FIFO keeps other processes off the plant's core)"
+                            : "other work took the processor: an idle machine, or --cpu N for a core of its own",
+                pr->wall.p50_us, pr->cpu.p50_us);
+    if (dem) {
+        fprintf(out, "  - fewer spheres: larger dem_radius_min_mm / dem_radius_max_mm\n");
+        fprintf(out, "  - fewer DEM steps per tick: a smaller dem_steps_per_ms (more mass scaling)\n");
+        if (hparam_find("dem_threads") != HPARAM_COUNT)
+            fprintf(out, "  - more threads for the DEM: dem_threads (0 = every core)\n");
+    }
+    fprintf(out, "  - a slower wall clock: the firmware's --rate below 1000 with the same --rate here, or\n"
+                 "    --stepped on both (each tick waits for the plant)\n");
+    fprintf(out, "  - or the lockstep run, `tensile run`, which has no wall clock to keep\n");
+}
+
 static void plant_usage(FILE *out)
 {
     fprintf(out,
             "usage: tensile plant --bus NAME [--seed N] [--specimen NAME] [--set KEY=VALUE]...\n"
-            "                     [--idle-exit S] [--no-realtime] [--cpu N]\n\n"
+            "                     [--rate HZ | --stepped] [--idle-exit S] [--no-realtime] [--cpu N]\n\n"
             "Runs the plant node (drive, sensors, specimen) on a real bus: one physics step\n"
-            "per SYNC, one SENSOR frame back. It ends on SIGTERM/SIGINT, or when no SYNC has\n"
-            "come for --idle-exit seconds after the first (default 2), and prints its counters.\n"
-            "Use the same --seed, --specimen and --set as the console.\n");
+            "per SYNC, one SENSOR frame back. Before it joins the bus it times a few steps of\n"
+            "a throwaway copy of the specimen against the firmware's tick and refuses to run\n"
+            "(exit 1, saying what to change) when a step takes 90 %% of the tick or more (half\n"
+            "of it without SCHED_FIFO). It ends on SIGTERM/SIGINT, or when no SYNC has come\n"
+            "for --idle-exit seconds after the first (default 2), and prints its counters and\n"
+            "its step times against the tick; far behind the firmware, it says so at once.\n"
+            "Use the same --seed, --specimen and --set as the console.\n\n"
+            "  --rate HZ       the firmware's --rate (default 1000): the tick the plant must keep\n"
+            "  --stepped       the firmware runs --stepped: no deadline, the probe only informs\n");
 }
 
 int cli_plant(int argc, char **argv)
@@ -355,19 +474,20 @@ int cli_plant(int argc, char **argv)
         { "bus", required_argument, NULL, 'b' },       { "seed", required_argument, NULL, 's' },
         { "specimen", required_argument, NULL, 'p' },  { "set", required_argument, NULL, 'S' },
         { "idle-exit", required_argument, NULL, 'i' }, { "no-realtime", no_argument, NULL, 'N' },
-        { "cpu", required_argument, NULL, 'c' },       { "help", no_argument, NULL, 'h' },
+        { "cpu", required_argument, NULL, 'c' },       { "rate", required_argument, NULL, 'r' },
+        { "stepped", no_argument, NULL, 'P' },         { "help", no_argument, NULL, 'h' },
         { 0, 0, 0, 0 },
     };
     static run_config_t cfg;
     run_config_defaults(&cfg);
     const char *bus = NULL;
-    double idle_exit_s = 2.0;
-    bool realtime = true;
+    double idle_exit_s = 2.0, rate_hz = 1000.0;
+    bool realtime = true, stepped = false;
     char err[512];
     int opt;
     optind = 1;
     opterr = 0;
-    while ((opt = getopt_long(argc, argv, "b:s:p:S:i:Nc:h", options, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "b:s:p:S:i:Nc:r:Ph", options, NULL)) != -1) {
         int shared = cli_test_option("plant", opt, optarg, &cfg);
         if (shared < 0)
             return CLI_EXIT_USAGE;
@@ -383,6 +503,11 @@ int cli_plant(int argc, char **argv)
             if (!parse_double("plant", "--idle-exit", optarg, 0.01, 1e6, &idle_exit_s))
                 return CLI_EXIT_USAGE;
             break;
+        case 'r':
+            if (!parse_double("plant", "--rate", optarg, 1.0, 100000.0, &rate_hz))
+                return CLI_EXIT_USAGE;
+            break;
+        case 'P': stepped = true; break;
         case 'N': realtime = false; break;
         case 'h': plant_usage(stdout); return CLI_EXIT_OK;
         default:
@@ -413,19 +538,76 @@ int cli_plant(int argc, char **argv)
         fprintf(stderr, "tensile plant: %s\n", err);
         return CLI_EXIT_USAGE;
     }
+    const char *who = "plant";
+    paced_rt_t rt = { 0 };
+    if (realtime)
+        paced_rt_enter(&rt, 70); /* it must answer each SYNC within the tick; the probe runs so too */
+
+    /* The probe: the same specimen again (same seed), thrown away after, so the
+     * test's own plant starts from rest as in the lockstep run. */
+    int64_t period_ns = (int64_t)(1e9 / rate_hz);
+    plant_probe_t probe;
+    {
+        specimen_t *copy = specimen_create(name, s, cfg.seed, err, sizeof err);
+        static plant_t probe_plant;
+        plant_init(&probe_plant, &plant_cfg, copy);
+        double v = s->fw[PARAM_SPEED_UM_PER_MIN] * 1e-6 / 60.0; /* the pull's speed, m/s */
+        plant_probe_run(&probe, &probe_plant, v, period_ns, realtime && rt.fifo);
+        if (copy)
+            copy->ops->destroy(copy);
+    }
+    bool dem = strncmp(name, "dem", 3) == 0;
+    printf("%s: tick_budget %" PRId64 " us (%s)\n", who, period_ns / 1000,
+           stepped ? "firmware --stepped: no deadline" : "the firmware's tick");
+    printf("%s: probe_steps %u (a copy of the specimen pulled at the test speed, before the test)\n", who,
+           probe.steps);
+    printf("%s: probe_step_p50 %" PRId64 " us\n%s: probe_step_p99 %" PRId64 " us\n%s: probe_step_max %" PRId64
+           " us\n%s: probe_step_cpu_p50 %" PRId64 " us\n",
+           who, probe.wall.p50_us, who, probe.wall.p99_us, who, probe.wall.max_us, who, probe.cpu.p50_us);
+    printf("%s: probe_verdict %s (median step %" PRId64 " %% of the tick, %s)\n", who,
+           plant_probe_verdict_name(probe.verdict), probe.budget_us ? probe.wall.p50_us * 100 / probe.budget_us : 0,
+           probe.fifo ? "SCHED_FIFO" : "ordinary scheduler");
+    fflush(stdout);
+    if (probe.verdict != PLANT_PROBE_FITS) {
+        const char *why = probe.verdict == PLANT_PROBE_TIGHT
+                              ? probe.fifo ? "it fits with little room; a stall of the host will leave it behind for a while"
+                                           : "it fits, but on the ordinary scheduler any other process may hold the "
+                                             "core for milliseconds and leave it behind"
+                          : stepped ? "slower than real time (fine: the firmware waits)"
+                          : probe.fifo ? "it cannot keep up, the test would fall behind and fault"
+                                       : "on the ordinary scheduler a step must take under half the tick to catch up "
+                                         "after the stalls other processes cause; the test would fall behind and fault";
+        fprintf(stderr, "tensile plant: a step of this specimen takes %" PRId64 " us (p99 %" PRId64
+                        " us) of the %" PRId64 " us tick: %s\n",
+                probe.wall.p50_us, probe.wall.p99_us, probe.budget_us, why);
+        if (!stepped)
+            plant_advice(stderr, &probe, &rt, realtime, dem);
+        if (probe.verdict == PLANT_PROBE_TOO_SLOW && !stepped) {
+            fprintf(stderr, "tensile plant: not started\n");
+            if (realtime)
+                paced_rt_leave(&rt);
+            specimen->ops->destroy(specimen);
+            return CLI_EXIT_TEST_FAILED;
+        }
+    }
+
     static can_link_t link;
     if (open_bus("plant", &link, bus) != 0) {
+        if (realtime)
+            paced_rt_leave(&rt);
         specimen->ops->destroy(specimen);
         return CLI_EXIT_USAGE;
     }
+    static plant_port_t pp;
+    memset(&pp, 0, sizeof pp);
+    pp.bus = link.port;
+    pp.port = (can_port_t){ .ops = &plant_port_ops, .backend = &pp, .name = link.port->name };
+    plant_timing_init(&pp.timing, period_ns, stepped);
     static plant_t plant;
     static plant_node_t node;
     plant_init(&plant, &plant_cfg, specimen);
-    plant_node_init(&node, link.port, &plant, &node_cfg);
+    plant_node_init(&node, &pp.port, &plant, &node_cfg);
     catch_stop_signals();
-    paced_rt_t rt = { 0 };
-    if (realtime)
-        paced_rt_enter(&rt, 70); /* it must answer each SYNC within the tick */
 
     int64_t last_sync_ns = 0;
     while (!stop_requested) {
@@ -438,13 +620,28 @@ int cli_plant(int argc, char **argv)
     if (realtime)
         paced_rt_leave(&rt);
     const plant_node_stats_t *ns = plant_node_stats(&node);
-    const char *who = "plant";
     if (realtime)
         print_rt(who, &rt);
     printf("%s: syncs %u\n%s: sensor_tx %u\n%s: drive_cmds %u\n%s: malformed %u\n", who, ns->syncs, who,
            ns->sensor_tx, who, ns->drive_cmds, who, ns->malformed);
     printf("%s: sync_counter_gaps %u\n%s: drive_seq_gaps %u\n%s: tx_errors %u\n", who, ns->sync_counter_gaps,
            who, ns->drive_seq_gaps, who, ns->tx_errors);
+    /* The tick kept (or not): the plant's own time per step against the budget. */
+    const plant_timing_t *t = &pp.timing;
+    paced_summary_t step, answer;
+    paced_hist_summary(&t->step, &step);
+    paced_hist_summary(&t->answer, &answer);
+    printf("%s: step_time_p50 %" PRId64 " us\n%s: step_time_p99 %" PRId64 " us\n%s: step_time_max %" PRId64
+           " us\n",
+           who, step.p50_us, who, step.p99_us, who, step.max_us);
+    printf("%s: step_overruns %" PRIu64 " (steps over the %" PRId64 " us tick)\n", who, t->overruns,
+           t->period_ns / 1000);
+    printf("%s: answer_p99 %" PRId64 " us\n%s: answer_max %" PRId64 " us\n", who, answer.p99_us, who,
+           answer.max_us);
+    printf("%s: answers_late %" PRIu64 " (a tick or more after their SYNC came)\n", who, t->late);
+    printf("%s: syncs_queued %" PRIu64 " (came while the plant was still on an earlier one)\n", who, t->queued);
+    printf("%s: behind_max %.1f ticks%s\n", who, t->period_ns ? (double)t->behind_max_ns / (double)t->period_ns : 0.0,
+           t->stepped ? " (stepped: the firmware waits for each answer)" : "");
     print_port_stats(who, &link);
     can_close(&link);
     specimen->ops->destroy(specimen);
@@ -463,6 +660,7 @@ typedef struct {
     FILE *log;
     const char *iface;
     bool peer_seen;
+    uint32_t hidden; /* frames heard before PEER_OK */
 } log_port_t;
 
 static uint64_t realtime_us(void)
@@ -494,6 +692,7 @@ static can_status_t log_recv(can_port_t *port, struct can_frame *f)
             lp->peer_seen = true;
         if (lp->peer_seen)
             return CAN_OK;
+        lp->hidden++;
     }
 }
 
@@ -578,6 +777,10 @@ int cli_console(int argc, char **argv)
         return CLI_EXIT_USAGE;
     }
     run_calibrate(s, &plant_cfg);
+    /* Separate processes: the sensor timeout the firmware boots with here,
+     * unless the user chose one (the console downloads every parameter). */
+    if (!s->fw_set[PARAM_SENSOR_TIMEOUT_MS])
+        s->fw[PARAM_SENSOR_TIMEOUT_MS] = NODES_SENSOR_TIMEOUT_MS;
 
     /* The bus budget: decimate the telemetry until the traffic fits half the bus. */
     busload_machine_cfg_t bc;
@@ -635,7 +838,10 @@ int cli_console(int argc, char **argv)
         if (c.stats.frames != frames)
             last_frame_ns = now;
         if (now - last_frame_ns > (int64_t)(wait_s * 1e9)) {
-            gave_up = "the bus has been silent for --wait seconds (is the firmware running?)";
+            gave_up = lp.hidden > 0 && !lp.peer_seen
+                          ? "the controller has not seen its plant for --wait seconds (no PEER_OK in its STATUS): "
+                            "is the plant running, or did it refuse to start?"
+                          : "the bus has been silent for --wait seconds (is the firmware running?)";
             break;
         }
         if (c.syncs * 1e-3 > cfg.max_time_s) {
