@@ -5,14 +5,21 @@
 # seed), and the results every completed test has (peak, strength, break,
 # test time) are valid in both. A result whose detection the noise can tip
 # either way (a yield point, a toe on a straight curve) may be valid in one
-# only: that is printed, not failed.
-#   tests/interop/compare_results.sh REFERENCE.csv OTHER.csv [REL]
+# only: that is printed, not failed. NAME=REL gives one result a tolerance of
+# its own (a result the specimen makes more sensitive than the rest).
+#   tests/interop/compare_results.sh REFERENCE.csv OTHER.csv [REL] [NAME=REL]...
 set -u
-[ $# -ge 2 ] || { echo "usage: $0 REFERENCE.csv OTHER.csv [REL]" >&2; exit 2; }
-awk -F, -v rel="${3:-0.01}" '
+[ $# -ge 2 ] || { echo "usage: $0 REFERENCE.csv OTHER.csv [REL] [NAME=REL]..." >&2; exit 2; }
+ref=$1 other=$2
+shift 2
+rel=0.01
+case "${1:-}" in *=*|"") ;; *) rel=$1; shift ;; esac
+awk -F, -v rel="$rel" -v own="$*" '
     BEGIN {
         split("peak_force tensile_strength strain_at_break elongation_at_break force_at_break test_time", c, " ")
         for (i in c) core[c[i]] = 1
+        n_own = split(own, o, " ")
+        for (i = 1; i <= n_own; i++) { split(o[i], kv, "="); tol[kv[1]] = kv[2] }
     }
     FNR == 1 { next }                       # header
     NR == FNR { ref[$1] = $2; refvalid[$1] = $5; n++; next }
@@ -27,13 +34,14 @@ awk -F, -v rel="${3:-0.01}" '
         if ($5 != 1) next
         d = $2 - ref[$1]; if (d < 0) d = -d
         m = ref[$1]; if (m < 0) m = -m
-        ok = d <= rel * m
+        r = ($1 in tol) ? tol[$1] : rel
+        ok = d <= r * m
         pct = (m > 0) ? 100 * d / m : 0
-        printf "compare: %-22s %14s %14s %8.3f %%%s\n", $1, ref[$1], $2, pct, (ok ? "" : "  <-- too far")
+        printf "compare: %-22s %14s %14s %8.3f %%%s%s\n", $1, ref[$1], $2, pct, (($1 in tol) ? sprintf(" (of %g %%)", 100 * r) : ""), (ok ? "" : "  <-- too far")
         if (!ok) bad++
     }
     END {
         if (seen != n) { printf "compare: %d results, reference has %d\n", seen, n; bad++ }
         for (k in core) if (!(k in ref) || refvalid[k] != 1) { printf "compare: reference lacks %s\n", k; bad++ }
         exit bad > 0
-    }' "$1" "$2"
+    }' "$ref" "$other"

@@ -104,10 +104,12 @@ def main() -> int:
     peer_alive = 1 << 7  # CM_ SG_ STATUS Flags: "bit7 plant alive"
     # Before START, one expedited SDO download (CiA 301 0x23 = 4 bytes) of
     # sensor_timeout_ms (object 0x2070, `tensile params` / firmware/params.def):
-    # 50 ms instead of 5, because the plant here is a process on a shared
-    # machine, not a drive on a real-time bus. The answer must be 0x60.
+    # 100 ms, the value `tensile firmware` boots with already (the plant is a
+    # process on a shared machine, not a drive on a real-time bus; see
+    # docs/transports.md), written here as an operator would write any other
+    # parameter. The answer must be 0x60.
     sdo_rx, sdo_tx = by_name["SDO_RX_Controller"], by_name["SDO_TX_Controller"]
-    sdo_index, sdo_value, sdo_sent, sdo_done = 0x2070, 50, False, False
+    sdo_index, sdo_value, sdo_sent, sdo_done = 0x2070, 100, False, False
 
     samples, lost, last_seq, peak_telemetry, last_extension = 0, 0, None, 0.0, 0.0
     results, total = {}, None

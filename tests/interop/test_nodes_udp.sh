@@ -13,11 +13,12 @@ T=${TENSILE:-build/tensile}
 unshare --net -- true 2>/dev/null || { echo "test_nodes_udp: SKIP: no network namespace (needs root)"; exit 77; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-# A lost sensor frame should be seen, not fault the run on a loaded machine.
-# a 100 N load cell: the 11 N peak inside its verified range, so every result
-# repeats from run to run far better than the 1 % compared (a 10 kN cell leaves
-# the small results, toe and chord modulus, to the noise)
-opts="--specimen elastic --set sensor_timeout_ms=50 --set load_cell_capacity_n=100"
+# The sensor timeout is the separate processes' default (100 ms, so a loaded
+# machine's stalls are seen, not faults: docs/transports.md). A 100 N load
+# cell: the 11 N peak inside its verified range, so every result repeats from
+# run to run far better than the 1 % compared (a 10 kN cell leaves the small
+# results, toe and chord modulus, to the noise).
+opts="--specimen elastic --set load_cell_capacity_n=100"
 fail=0
 check() { what=$1; shift; if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; fail=1; fi; }
 

@@ -3,8 +3,13 @@
 # SocketCAN (vcan0 in a User-Mode-Linux guest) gives the lockstep run's
 # results; can-utils' canplayer replays the lockstep can.log onto vcan0 and
 # candump sees the same frames. The guest has one slow CPU, so the firmware
-# runs stepped (each tick follows the plant's SENSOR frame) at normal priority.
-# About 25 s. Skips (77) where no guest can run.
+# runs stepped (each tick follows the plant's SENSOR frame) at normal priority,
+# and the plant is told so (--stepped: its probe informs, it does not refuse).
+# The specimen is the default one, the DEM, pulled at 10 mm/min instead of 5
+# (half the machine time: the guest steps the DEM about 6x slower than the
+# host, ~1.3 ms a tick, and at 5 mm/min the test took 52 s instead of 38 on a
+# loaded 2-core host); every other setting at its default.
+# About 40 s. Skips (77) where no guest can run.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 T=${TENSILE:-build/tensile}
@@ -12,10 +17,7 @@ T=${TENSILE:-build/tensile}
 tools/uml/run.sh --check >/dev/null || { tools/uml/run.sh --check; exit 77; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-# a 100 N load cell: the 11 N peak inside its verified range, so every result
-# repeats from run to run far better than the 1 % compared (a 10 kN cell leaves
-# the small results, toe and chord modulus, to the noise)
-opts="--specimen elastic --set sensor_timeout_ms=50 --set load_cell_capacity_n=100"
+opts="--specimen dem --set speed_mm_per_min=10"
 fail=0
 check() { what=$1; shift; if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; fail=1; fi; }
 
@@ -27,13 +29,17 @@ head -n 1500 "$tmp/lockstep/can.log" > "$tmp/replay.log"
 # In the guest: its own tmpfs for the outputs (hostfs writes stall the guest).
 cat > "$tmp/guest.sh" <<GUEST
 o=/dev/shm/nodes
-PLANT_OPTS=--no-realtime tests/interop/nodes.sh "$T" socketcan:vcan0 \$o --stepped --no-realtime -- $opts
+# Every socket's receive queue 8 MB (the guest's own setting): on the guest's
+# one CPU the plant's DEM steps can keep the console off it for long enough
+# to overflow the default queue (39 frames dropped once, seen as lost telemetry).
+echo 8388608 > /proc/sys/net/core/rmem_max
+echo 8388608 > /proc/sys/net/core/rmem_default
+PLANT_OPTS="--no-realtime --stepped" tests/interop/nodes.sh "$T" socketcan:vcan0 \$o --stepped --no-realtime -- $opts
 echo \$? > \$o/rc
 cp -r \$o "$tmp/sc"
 if command -v candump >/dev/null && command -v canplayer >/dev/null; then
-    # a big receive buffer (the guest's own limit raised first): the guest's
+    # a big receive buffer (the guest's limit was raised above): the guest's
     # one CPU may let candump fall behind the player
-    echo 8388608 > /proc/sys/net/core/rmem_max
     candump -r 4000000 -L vcan0 > /dev/shm/dump.log &
     dump=\$!
     sleep 0.2
@@ -50,7 +56,11 @@ rc=$?
 check "guest ran" [ $rc -eq 0 ]
 check "three processes over socketcan:vcan0 complete the test" [ "$(cat "$tmp/sc/rc" 2>/dev/null)" = 0 ]
 for n in plant firmware console; do [ -f "$tmp/sc/$n.txt" ] && sed 's/^/  /' "$tmp/sc/$n.txt"; done
-check "results match the lockstep run" tests/interop/compare_results.sh "$tmp/lockstep/results.csv" "$tmp/sc/results.csv"
+# the DEM's noise-sensitive results as in tests/interop/test_nodes_udp_dem.sh
+check "results match the lockstep run" tests/interop/compare_results.sh "$tmp/lockstep/results.csv" "$tmp/sc/results.csv" \
+    0.01 force_at_break=0.35 toe_offset=0.10 modulus=0.02 modulus_chord=0.02 modulus_regression=0.02
+check "the plant timed its step and kept count of it" sh -c "grep -q '^plant: probe_verdict ' '$tmp/sc/plant.txt' &&
+    grep -q '^plant: step_time_p99 [0-9]* us' '$tmp/sc/plant.txt'"
 check "firmware reports the bus state" grep -q "firmware: bus_state error-active" "$tmp/sc/firmware.txt"
 check "console lost no telemetry" grep -q "console: telemetry_lost 0 " "$tmp/sc/console.txt"
 if [ -f "$tmp/dump.log" ]; then
