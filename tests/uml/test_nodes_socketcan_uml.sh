@@ -5,11 +5,12 @@
 # candump sees the same frames. The guest has one slow CPU, so the firmware
 # runs stepped (each tick follows the plant's SENSOR frame) at normal priority,
 # and the plant is told so (--stepped: its probe informs, it does not refuse).
-# The specimen is the default one, the DEM, pulled at 10 mm/min instead of 5
-# (half the machine time: the guest steps the DEM about 6x slower than the
-# host, ~1.3 ms a tick, and at 5 mm/min the test took 52 s instead of 38 on a
-# loaded 2-core host); every other setting at its default.
-# About 40 s. Skips (77) where no guest can run.
+# The specimen is the default one, the DEM, with every setting at its default
+# (the guest steps it about 6x slower than the host, ~1.3 ms a tick; 10 mm/min
+# would save a third of the time, but there the lockstep run's own elongation
+# at peak and yield move by 1-4 % with its start, against 0.2-0.3 % at 5).
+# About 50 s on a loaded 2-core host (the elastic test took 25-60 s). Skips
+# (77) where no guest can run.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 T=${TENSILE:-build/tensile}
@@ -17,7 +18,7 @@ T=${TENSILE:-build/tensile}
 tools/uml/run.sh --check >/dev/null || { tools/uml/run.sh --check; exit 77; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-opts="--specimen dem --set speed_mm_per_min=10"
+opts="--specimen dem"
 fail=0
 check() { what=$1; shift; if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; fail=1; fi; }
 
@@ -36,19 +37,23 @@ echo 8388608 > /proc/sys/net/core/rmem_max
 echo 8388608 > /proc/sys/net/core/rmem_default
 PLANT_OPTS="--no-realtime --stepped" tests/interop/nodes.sh "$T" socketcan:vcan0 \$o --stepped --no-realtime -- $opts
 echo \$? > \$o/rc
-cp -r \$o "$tmp/sc"
 if command -v candump >/dev/null && command -v canplayer >/dev/null; then
     # a big receive buffer (the guest's limit was raised above): the guest's
-    # one CPU may let candump fall behind the player
-    candump -r 4000000 -L vcan0 > /dev/shm/dump.log &
+    # one CPU may let candump fall behind the player; it ends when it has
+    # every frame (-n), or is stopped 10 s after the player (it lost some):
+    # a fixed wait killed it with frames still queued on a busy host
+    candump -n $(wc -l < "$tmp/replay.log") -r 4000000 -L vcan0 > /dev/shm/dump.log &
     dump=\$!
-    sleep 0.2
+    sleep 0.5
     canplayer -g 2 -I "$tmp/replay.log" vcan0=vcan0
-    sleep 0.2
-    kill \$dump
+    i=0
+    while kill -0 \$dump 2>/dev/null && [ \$i -lt 100 ]; do sleep 0.1; i=\$((i + 1)); done
+    kill \$dump 2>/dev/null
     wait \$dump 2>/dev/null
-    cp /dev/shm/dump.log "$tmp/dump.log"
 fi
+# to the host only now: hostfs writes stall the whole guest, the replay too
+cp -r \$o "$tmp/sc"
+[ -f /dev/shm/dump.log ] && cp /dev/shm/dump.log "$tmp/dump.log"
 GUEST
 tools/uml/run.sh -t 120 -- sh "$tmp/guest.sh"
 rc=$?
