@@ -443,8 +443,8 @@ static void plant_advice(FILE *out, const plant_probe_t *pr, const paced_rt_t *r
     if (dem) {
         fprintf(out, "  - fewer spheres: larger dem_radius_min_mm / dem_radius_max_mm\n");
         fprintf(out, "  - fewer DEM steps per tick: a smaller dem_steps_per_ms (more mass scaling)\n");
-        if (hparam_find("dem_threads") != HPARAM_COUNT)
-            fprintf(out, "  - more threads for the DEM: dem_threads (0 = every core)\n");
+        fprintf(out, "  - more DEM threads (dem_threads=N, the plant's default is 1), where\n"
+                     "    the machine has a core for each besides the firmware's\n");
     }
     fprintf(out, "  - a slower wall clock: the firmware's --rate below 1000 with the same --rate here, or\n"
                  "    --stepped on both (each tick waits for the plant)\n");
@@ -523,6 +523,11 @@ int cli_plant(int argc, char **argv)
     }
     /* The plant as run_open() builds it, so that the same seed gives the same machine. */
     settings_t *s = &cfg.settings;
+    /* One DEM thread unless told: the paced firmware needs a core of its own
+     * (on two cores, the other one), and a DEM thread that waits at every pass
+     * for a core the firmware holds costs the plant its tick. */
+    if (!s->hp_set[HPARAM_DEM_THREADS])
+        s->hp.v[HPARAM_DEM_THREADS] = 1;
     static plant_config_t plant_cfg;
     plant_node_config_t node_cfg;
     if (settings_check(s, err, sizeof err) != 0 ||
