@@ -405,9 +405,12 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
     d->cfg = *cfg;
     d->path = path;
     d->threads_max = cfg->threads > 0 ? cfg->threads : dem_threads_available();
-    d->threads = d->threads_max;
     d->adapt.on = cfg->threads == 0 && d->threads_max > 1;
-    d->adapt.trying = true; /* the first window is short: the other count soon measured */
+    /* Automatic: a short first window on one thread (safe on a busy machine),
+     * then a try on all, cut short if they crawl. */
+    d->threads = d->adapt.on ? 1 : d->threads_max;
+    d->adapt.trying = true;
+    d->adapt.use_steps = ADAPT_USE_STEPS;
     const size_t n = in->n;
     d->n = n;
     double **arrays[] = { &d->x, &d->y, &d->z, &d->vx, &d->vy, &d->vz, &d->wx, &d->wy, &d->wz,
@@ -763,14 +766,22 @@ __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
     const kick_drift_fn kd = kick_drift_of(d->path);
     double *ke = energy ? d->ke_term : NULL;
     double vmax2 = 0.0; /* a maximum: the same in any order */
-    const long nchunks = (long)((nf + KICK_CHUNK - 1) / KICK_CHUNK);
-#pragma omp parallel for schedule(static) num_threads(d->threads) \
-    if (d->threads > 1 && nchunks > 1) reduction(max : vmax2)
-    for (long c = 0; c < nchunks; c++) {
-        const size_t c0 = (size_t)c * KICK_CHUNK, c1 = nf - c0 < KICK_CHUNK ? nf : c0 + KICK_CHUNK;
-        const double v2 = kd(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd, ke);
-        vmax2 = v2 > vmax2 ? v2 : vmax2;
-        dem_force_records(d, c0, c1);
+#pragma omp parallel num_threads(d->threads) if (d->threads > 1 && nf > KICK_CHUNK) \
+    reduction(max : vmax2)
+    {
+        /* Each thread the free spheres its bond blocks own, chunk by chunk. */
+        size_t p0 = 0, p1 = nf;
+#ifdef _OPENMP
+        if (omp_get_num_threads() > 1)
+            dem_force_thread_spheres(d, omp_get_thread_num(), omp_get_num_threads(), &p0, &p1);
+#endif
+        p1 = p1 < nf ? p1 : nf;
+        for (size_t c0 = p0; c0 < p1; c0 += KICK_CHUNK) {
+            const size_t c1 = p1 - c0 < KICK_CHUNK ? p1 : c0 + KICK_CHUNK;
+            const double v2 = kd(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd, ke);
+            vmax2 = v2 > vmax2 ? v2 : vmax2;
+            dem_force_records(d, c0, c1);
+        }
     }
 #undef PARTICLE_ARRAYS
     if (energy) {
@@ -858,11 +869,6 @@ static double wall_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* Steps of the windows of the automatic thread count: long ones on the faster
- * count, short ones trying the other, so that a change of load (another job
- * on a core, a desktop waking up) is noticed within a fraction of a second. */
-#define ADAPT_USE_STEPS 2000
-#define ADAPT_TRY_STEPS 200
 
 /* With threads left to the model (0), every thread or one, whichever steps
  * faster now: on a busy machine a thread that waits at every pass for a core
@@ -871,25 +877,33 @@ static double wall_s(void)
 static void adapt_threads(dem_t *d, long nsteps, double seconds)
 {
     dem_thread_adapt_t *a = &d->adapt;
-    const int k = d->threads > 1;
+    const int k = d->threads > 1, other = !k;
     a->steps_on[k] += (uint64_t)nsteps;
     a->win_s += seconds;
     a->win_steps += (uint64_t)nsteps;
-    if (a->win_steps < (a->trying ? ADAPT_TRY_STEPS : ADAPT_USE_STEPS))
+    const bool known = a->cost_s[other] > 0.0;
+    const bool hopeless = a->trying && known && a->win_s > 2.0 * a->cost_s[other] * (double)a->win_steps;
+    if (!hopeless && a->win_steps < (a->trying ? ADAPT_TRY_STEPS : a->use_steps))
         return;
     a->cost_s[k] = a->win_s / (double)a->win_steps;
     a->win_s = 0.0;
     a->win_steps = 0;
-    const int other = !k;
-    if (a->trying || !(a->cost_s[other] > 0.0)) {
-        /* A try just ended (or the other count is unmeasured): take the faster. */
-        const int best = a->cost_s[other] > 0.0 && a->cost_s[other] < a->cost_s[k] ? other : k;
-        a->trying = !(a->cost_s[other] > 0.0); /* measure the other first */
-        d->threads = (a->trying ? other : best) ? d->threads_max : 1;
-    } else { /* a long window ended: try the other count for a short one */
+    if (!a->trying) { /* a long window ended: try the other count */
         a->trying = true;
         d->threads = other ? d->threads_max : 1;
+        return;
     }
+    if (!known) { /* the first window: now measure the other count */
+        d->threads = other ? d->threads_max : 1;
+        return;
+    }
+    /* A try ended: keep the faster count, and wait longer after a losing try. */
+    const bool won = a->cost_s[k] < a->cost_s[other];
+    const int best = won ? k : other;
+    a->use_steps = won ? ADAPT_USE_STEPS
+                       : (a->use_steps * 2 > ADAPT_USE_MAX ? ADAPT_USE_MAX : a->use_steps * 2);
+    a->trying = false;
+    d->threads = best ? d->threads_max : 1;
 }
 
 void dem_step(dem_t *d, long nsteps, bool energy)

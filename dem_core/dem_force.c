@@ -431,6 +431,31 @@ static void scatter_block(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a,
 #undef FLUSH_RUN
 }
 
+/* The spills of every block, in block order, to the spheres in [p0, p1): each
+ * thread those it owns once every block has run (the order each sphere sees
+ * is the block order, whoever adds). */
+static void add_spills(dem_t *d, size_t nblocks, uint32_t p0, uint32_t p1)
+{
+    double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
+    double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
+    const uint32_t span = p1 - p0;
+    for (size_t q = 0; q < nblocks; q++) {
+        const dem_bond_block_t *blk = &d->blocks[q];
+        for (size_t e = 0; e < blk->nspill; e++) {
+            const uint32_t p = blk->spill_p[e];
+            if (p - p0 >= span)
+                continue;
+            const double *v = blk->spill_v + 6 * e;
+            fx[p] += v[0];
+            fy[p] += v[1];
+            fz[p] += v[2];
+            tx[p] += v[3];
+            ty[p] += v[4];
+            tz[p] += v[5];
+        }
+    }
+}
+
 /* Both passes of block q, on whichever thread runs it. */
 static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bool strain)
 {
@@ -467,9 +492,40 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
     scatter_block(d, blk, &a, k0, k1, blk->lo, hi);
 }
 
+/* The blocks [b0, b1) thread t of n runs: contiguous shares, the first
+ * blocks % n threads one more. */
+static void thread_blocks(size_t nblocks, int t, int n, size_t *b0, size_t *b1)
+{
+    const size_t q = nblocks / (size_t)n, r = nblocks % (size_t)n, tt = (size_t)t;
+    *b0 = tt * q + (tt < r ? tt : r);
+    *b1 = *b0 + q + (tt < r ? 1 : 0);
+}
+
+static size_t active_blocks(const dem_t *d)
+{
+    return (d->bonds.n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK;
+}
+
+void dem_force_thread_spheres(const dem_t *d, int t, int n, size_t *p0, size_t *p1)
+{
+    const size_t nb = active_blocks(d);
+    if (nb < (size_t)n) { /* too few blocks to share (parallel bonds: none): even shares */
+        *p0 = d->n * (size_t)t / (size_t)n;
+        *p1 = d->n * (size_t)(t + 1) / (size_t)n;
+        return;
+    }
+    size_t b0, b1;
+    thread_blocks(nb, t, n, &b0, &b1);
+    *p0 = t == 0 ? 0 : d->blocks[b0].lo;
+    *p1 = b1 < nb ? d->blocks[b1].lo : d->n;
+}
+
 /* Bonds go through both passes a block at a time, so that pass 1's output is
  * still in the first-level cache when pass 2 reads it; the blocks run on the
- * model's threads, each sphere summed by the one block that owns it. */
+ * model's threads, each sphere summed by the one block that owns it. Each
+ * thread takes a contiguous share of the blocks, and the kick-drift gives it
+ * the spheres those blocks own (dem_force_thread_spheres): a sphere's forces,
+ * velocity and record then stay in one core's caches from step to step. */
 __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2)
 {
     records_fn rec = records_writer(d);
@@ -480,36 +536,32 @@ __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2
         for (size_t q = 0; q < d->nkin_live; q++)
             rec(d, d->kin_live[q], d->kin_live[q] + 1);
     }
-    dem_pairs_t *b = &d->bonds;
     const bond_pass_fn vec = vector_pass(d);
     const bool strain = strain2 != NULL;
-    const long nblocks = (long)((b->n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK);
-#pragma omp parallel for schedule(static) num_threads(d->threads) if (d->threads > 1 && nblocks > 1)
-    for (long q = 0; q < nblocks; q++) {
+    const size_t nblocks = active_blocks(d);
+#pragma omp parallel num_threads(d->threads) if (d->threads > 1 && nblocks > 1)
+    {
 #ifdef _OPENMP
-        double *scratch = d->scratch + (size_t)omp_get_thread_num() * 8 * DEM_BOND_BLOCK;
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
 #else
-        double *scratch = d->scratch;
+        const int t = 0, nt = 1;
 #endif
-        bond_block(d, (size_t)q, scratch, vec, strain);
-    }
-    /* In block order: the spills, the breaks (ascending, as retire_broken wants
-     * them), the strain energy's lane sums. */
-    double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
-    double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
-    double u2 = 0.0, fs2 = 0.0;
-    for (long q = 0; q < nblocks; q++) {
-        const dem_bond_block_t *blk = &d->blocks[q];
-        for (size_t e = 0; e < blk->nspill; e++) {
-            const uint32_t p = blk->spill_p[e];
-            const double *v = blk->spill_v + 6 * e;
-            fx[p] += v[0];
-            fy[p] += v[1];
-            fz[p] += v[2];
-            tx[p] += v[3];
-            ty[p] += v[4];
-            tz[p] += v[5];
+        double *scratch = d->scratch + (size_t)t * 8 * DEM_BOND_BLOCK;
+        size_t b0, b1, p0 = 0, p1 = d->n;
+        thread_blocks(nblocks, t, nt, &b0, &b1);
+        for (size_t q = b0; q < b1; q++)
+            bond_block(d, q, scratch, vec, strain);
+        if (nt > 1) {
+            dem_force_thread_spheres(d, t, nt, &p0, &p1);
+#pragma omp barrier
         }
+        add_spills(d, nblocks, (uint32_t)p0, (uint32_t)p1);
+    }
+    /* In block order: the breaks (ascending, as retire_broken wants them), the
+     * strain energy's lane sums. */
+    double u2 = 0.0, fs2 = 0.0;
+    for (size_t q = 0; q < nblocks; q++) {
+        const dem_bond_block_t *blk = &d->blocks[q];
         for (size_t k = 0; k < blk->nbrk; k++)
             note_break(d, blk->brk_idx[k], blk->brk_mode[k]);
         if (strain)

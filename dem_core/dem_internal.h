@@ -48,13 +48,23 @@ typedef struct {
     double strain[16];        /* its strain energy lane sums: u^2 by lane, then fs^2 */
 } dem_bond_block_t;
 
+/* The automatic thread count's windows, in steps: it uses the faster count
+ * for a while, then tries the other for a short window. A try that loses
+ * doubles the wait before the next one (up to ADAPT_USE_MAX), and a try
+ * already twice as slow as the faster count ends at once, so that on a busy
+ * machine, where the threads crawl, the tries cost little; a try that wins
+ * brings the wait back to ADAPT_USE_STEPS, so a change of load is noticed. */
+#define ADAPT_USE_STEPS 2000
+#define ADAPT_USE_MAX 256000
+#define ADAPT_TRY_STEPS 200
+
 /* The automatic thread count (config threads 0): per-step wall time on one
  * thread [0] and on threads_max [1], over windows of steps. */
 typedef struct {
     bool on, trying;
     double cost_s[2];
     double win_s;
-    uint64_t win_steps;
+    uint64_t win_steps, use_steps;
     uint64_t steps_on[2];
 } dem_thread_adapt_t;
 
@@ -133,6 +143,9 @@ void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2);
  * its fields). 0, or -1 when out of memory. */
 int dem_force_blocks_make(dem_t *d);
 void dem_force_blocks_free(dem_t *d);
+/* The spheres [p0, p1) thread t of n integrates: those its share of the bond
+ * blocks owns. */
+void dem_force_thread_spheres(const dem_t *d, int t, int n, size_t *p0, size_t *p1);
 /* The vector bond pass's records of spheres [i0, i1) from their arrays (none
  * where the scalar pass runs). */
 void dem_force_records(dem_t *d, size_t i0, size_t i1);

@@ -81,10 +81,15 @@ static void dem_speed(const specimen_t *specimen, double machine_s, double wall_
     specimen_dem_stats_t st;
     if (specimen_dem_stats(specimen, &st) != 0 || !(wall_s > 0.0))
         return;
-    printf("DEM computed on the %s path, %d thread%s: %.2f s of wall time for %.2f s of machine "
-           "time (real-time factor %.2f; the DEM alone %.2f)\n",
-           st.simd, st.threads, st.threads == 1 ? "" : "s", wall_s, machine_s, machine_s / wall_s,
-           st.realtime_factor);
+    char threads[96];
+    if (st.threads_auto && st.threads > 1)
+        snprintf(threads, sizeof threads, "%d threads for %.0f %% of the steps, 1 for the rest",
+                 st.threads, 100.0 * st.threads_share);
+    else
+        snprintf(threads, sizeof threads, "%d thread%s", st.threads, st.threads == 1 ? "" : "s");
+    printf("DEM computed on the %s path, %s: %.2f s of wall time for %.2f s of machine time "
+           "(real-time factor %.2f; the DEM alone %.2f)\n",
+           st.simd, threads, wall_s, machine_s, machine_s / wall_s, st.realtime_factor);
 }
 
 static double wall_now_s(void)

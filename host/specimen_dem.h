@@ -52,7 +52,9 @@ typedef struct {
     double wall_s;             /* wall time spent in step() */
     unsigned snapshots;        /* VTK snapshots written */
     const char *simd;          /* the instruction-set path of the step (dem_simd.h) */
-    int threads;               /* and its threads */
+    int threads;               /* and its threads (every core when automatic) */
+    bool threads_auto;         /* dem_threads 0: one or all, whichever was faster */
+    double threads_share;      /* the share of the steps that ran on all of them */
     char output_error[160];    /* why snapshots stopped; "" when they did not */
 } specimen_dem_stats_t;
 
