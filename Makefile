@@ -97,3 +97,6 @@ clean:
 	rm -rf $(BUILD)
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
+
+# The aarch64 cross build (make cross-aarch64), run under qemu by tests/cross/.
+include tools/cross.mk

@@ -14,8 +14,17 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #   user-mode-linux + busybox-static: the guest with real SocketCAN (tools/uml)
 #   python3-can + python3-msgpack: the independent peer of the UDP transport
 #   lammps: the reference code beside the DEM in make bench (tools/bench_lammps.sh)
+#   gcc-aarch64-linux-gnu + libc6-dev-arm64-cross (only recommended by the
+#     compiler) + qemu-user + the arm64 runtime libraries: the aarch64 build
+#     (tools/cross.mk) run under qemu-aarch64 (tests/cross/). The libraries
+#     are Debian's own arm64 packages through multiarch (dpkg --add-architecture
+#     arm64), beside the native ones; their headers are the native -dev packages'.
+#     libc6:arm64 must have the native libc6's version, so apt may upgrade the
+#     native libc6 with it (a stable update); libgomp1 is for -fopenmp.
 optional="gcc-arm-none-eabi libnewlib-arm-none-eabi gnuplot-nox valgrind can-utils
-          user-mode-linux busybox-static python3-can python3-msgpack lammps"
+          user-mode-linux busybox-static python3-can python3-msgpack lammps
+          gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libc6:arm64 libcmocka0:arm64
+          libcsv3:arm64 libmsgpackc2:arm64 libgomp1:arm64"
 if [ "${TENSILE_DEPS:-all}" = all ]; then
     for p in $optional; do have "$p" || need="$need $p"; done
 fi
@@ -24,6 +33,9 @@ echo "deps: installing$need"
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 export DEBIAN_FRONTEND=noninteractive
+case "$need" in *:arm64*)
+    dpkg --print-foreign-architectures | grep -qx arm64 || $SUDO dpkg --add-architecture arm64 ;;
+esac
 $SUDO apt-get update -qq
 # shellcheck disable=SC2086
 $SUDO apt-get install -y -qq --no-install-recommends $need >/dev/null

@@ -7,7 +7,7 @@
 #include <stddef.h> /* size_t, for cmocka */
 #include <stdint.h> /* uint64_t */
 #include <cmocka.h> /* test runner and asserts */
-#include <stdlib.h> /* setenv, unsetenv */
+#include <stdlib.h> /* setenv, unsetenv, getenv */
 #include <string.h> /* memcmp, strstr */
 #include "../../dem_core/dem.h"          /* dem_set_simd, dem_particle */
 #include "../../dem_core/dem_simd.h"     /* dem_simd_* */
@@ -169,5 +169,9 @@ int main(void)
         cmocka_unit_test(zero_threads_is_every_core),
         cmocka_unit_test(tensile_simd_is_parsed_and_refuses_clearly),
     };
+    /* CMOCKA_TEST_FILTER=neon*: one path alone (tests/cross runs it under qemu). */
+    const char *only = getenv("CMOCKA_TEST_FILTER");
+    if (only != NULL && only[0] != '\0')
+        cmocka_set_test_filter(only);
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
