@@ -729,18 +729,16 @@ KICK_DRIFT(kick_drift_avx512, __attribute__((target("arch=x86-64-v4"))))
 typedef double (*kick_drift_fn)(size_t, size_t, double, double, KICK_PARAMS, const double[3],
                                 const double[3], double *restrict);
 
+/* Each path's copy (scalar, and NEON: aarch64's baseline build is its NEON copy). */
 static kick_drift_fn kick_drift_of(dem_simd_t path)
 {
-    switch (path) {
+    static const kick_drift_fn copies[DEM_SIMD_PATHS] = {
 #if defined(__x86_64__) && defined(__GNUC__)
-    case DEM_SIMD_AVX2:
-        return kick_drift_avx2;
-    case DEM_SIMD_AVX512:
-        return kick_drift_avx512;
+        [DEM_SIMD_AVX2] = kick_drift_avx2,
+        [DEM_SIMD_AVX512] = kick_drift_avx512,
 #endif
-    default: /* scalar, and NEON: aarch64's baseline build is its NEON copy */
-        return kick_drift_scalar;
-    }
+    };
+    return copies[path] != NULL ? copies[path] : kick_drift_scalar;
 }
 
 /* Spheres per kick-drift chunk: its arrays are still in the first-level cache

@@ -192,41 +192,28 @@ VECTOR_PASS(bond_pass_neon, 4, ) /* Advanced SIMD is aarch64's baseline */
 typedef size_t (*bond_pass_fn)(dem_bond_block_t *, const bond_pass_t *, size_t, size_t);
 typedef void (*records_fn)(dem_t *, size_t, size_t);
 
-/* The vector pass and its record writer of the model's path (NULL: scalar). */
-static bond_pass_fn vector_pass(const dem_t *d)
-{
-    switch (d->path) {
+/* Each path's vector pass and record writer (none: the scalar pass). */
+static const struct {
+    bond_pass_fn pass;
+    records_fn records;
+} vector_paths[DEM_SIMD_PATHS] = {
 #if defined(__x86_64__) && defined(__GNUC__)
-    case DEM_SIMD_AVX2:
-        return bond_pass_avx2;
-    case DEM_SIMD_AVX512:
-        return bond_pass_avx512;
+    [DEM_SIMD_AVX2] = { bond_pass_avx2, bond_pass_avx2_records },
+    [DEM_SIMD_AVX512] = { bond_pass_avx512, bond_pass_avx512_records },
 #endif
 #if defined(__aarch64__)
-    case DEM_SIMD_NEON:
-        return bond_pass_neon;
+    [DEM_SIMD_NEON] = { bond_pass_neon, bond_pass_neon_records },
 #endif
-    default:
-        return NULL;
-    }
+};
+
+static bond_pass_fn vector_pass(const dem_t *d)
+{
+    return vector_paths[d->path].pass;
 }
 
 static records_fn records_writer(const dem_t *d)
 {
-    switch (d->path) {
-#if defined(__x86_64__) && defined(__GNUC__)
-    case DEM_SIMD_AVX2:
-        return bond_pass_avx2_records;
-    case DEM_SIMD_AVX512:
-        return bond_pass_avx512_records;
-#endif
-#if defined(__aarch64__)
-    case DEM_SIMD_NEON:
-        return bond_pass_neon_records;
-#endif
-    default:
-        return NULL;
-    }
+    return vector_paths[d->path].records;
 }
 
 void dem_force_records(dem_t *d, size_t i0, size_t i1)
