@@ -317,6 +317,7 @@ int dem_force_blocks_make(dem_t *d)
 {
     const size_t nblocks = (d->bonds.n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK;
     d->nblocks = nblocks;
+    d->slab_blocks = nblocks > DEM_SLABS ? (nblocks + DEM_SLABS - 1) / DEM_SLABS : 1;
     d->blocks = calloc(nblocks ? nblocks : 1, sizeof *d->blocks);
     if (d->blocks == NULL)
         return -1;
@@ -450,8 +451,11 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
     dem_bond_block_t *blk = &d->blocks[q];
     const size_t k0 = q * DEM_BOND_BLOCK;
     const size_t k1 = k0 + DEM_BOND_BLOCK < b->n ? k0 + DEM_BOND_BLOCK : b->n;
-    /* The last block left after breaks owns every sphere from its lo up. */
-    const uint32_t hi = k1 < b->n ? d->blocks[q + 1].lo : (uint32_t)d->n;
+    /* The spheres of the block's slab (the last slab left after breaks owns
+     * every sphere from its lo up). */
+    const size_t s0 = q / d->slab_blocks * d->slab_blocks, s1 = s0 + d->slab_blocks;
+    const uint32_t lo = d->blocks[s0].lo;
+    const uint32_t hi = s1 * DEM_BOND_BLOCK < b->n ? d->blocks[s1].lo : (uint32_t)d->n;
     double *o = scratch; /* indexed by the bond number: offset so k0 lands at 0 */
     const bond_pass_t a = {
         .bi = b->i, .bj = b->j, .x = d->x, .y = d->y, .z = d->z,
@@ -476,16 +480,7 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
     bond_pass_c(blk, &a, k, k1);
     if (blk->nbrk > 0)
         unbond_flagged(d, blk, &a);
-    scatter_block(d, blk, &a, k0, k1, blk->lo, hi);
-}
-
-/* The blocks [b0, b1) thread t of n runs: contiguous shares, the first
- * blocks % n threads one more. */
-static void thread_blocks(size_t nblocks, int t, int n, size_t *b0, size_t *b1)
-{
-    const size_t q = nblocks / (size_t)n, r = nblocks % (size_t)n, tt = (size_t)t;
-    *b0 = tt * q + (tt < r ? tt : r);
-    *b1 = *b0 + q + (tt < r ? 1 : 0);
+    scatter_block(d, blk, &a, k0, k1, lo, hi);
 }
 
 static size_t active_blocks(const dem_t *d)
@@ -493,16 +488,28 @@ static size_t active_blocks(const dem_t *d)
     return (d->bonds.n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK;
 }
 
+/* The blocks [b0, b1) thread t of n runs: whole slabs, contiguous shares,
+ * the first slabs % n threads one more. */
+static void thread_blocks(const dem_t *d, int t, int n, size_t *b0, size_t *b1)
+{
+    const size_t nb = active_blocks(d), sb = d->slab_blocks, slabs = (nb + sb - 1) / sb;
+    const size_t q = slabs / (size_t)n, r = slabs % (size_t)n, tt = (size_t)t;
+    const size_t s0 = tt * q + (tt < r ? tt : r), s1 = s0 + q + (tt < r ? 1 : 0);
+    *b0 = s0 * sb < nb ? s0 * sb : nb;
+    *b1 = s1 * sb < nb ? s1 * sb : nb;
+}
+
 void dem_force_thread_spheres(const dem_t *d, int t, int n, size_t *p0, size_t *p1)
 {
     const size_t nb = active_blocks(d);
-    if (nb < (size_t)n) { /* too few blocks to share (parallel bonds: none): even shares */
+    if ((nb + d->slab_blocks - 1) / d->slab_blocks < (size_t)n) {
+        /* fewer slabs than threads (parallel bonds: none): even shares */
         *p0 = d->n * (size_t)t / (size_t)n;
         *p1 = d->n * (size_t)(t + 1) / (size_t)n;
         return;
     }
     size_t b0, b1;
-    thread_blocks(nb, t, n, &b0, &b1);
+    thread_blocks(d, t, n, &b0, &b1);
     *p0 = t == 0 ? 0 : d->blocks[b0].lo;
     *p1 = b1 < nb ? d->blocks[b1].lo : d->n;
 }
@@ -535,7 +542,7 @@ __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2
 #endif
         double *scratch = d->scratch + (size_t)t * 8 * DEM_BOND_BLOCK;
         size_t b0, b1, p0 = 0, p1 = d->n;
-        thread_blocks(nblocks, t, nt, &b0, &b1);
+        thread_blocks(d, t, nt, &b0, &b1);
         for (size_t q = b0; q < b1; q++)
             bond_block(d, q, scratch, vec, strain);
         if (nt > 1) {

@@ -35,10 +35,19 @@ typedef struct {
  * blocks are the unit of work of the threads. */
 #define DEM_BOND_BLOCK 512
 
+/* Consecutive blocks make a slab, at most DEM_SLABS of them in a model: a
+ * slab owns the spheres from its first block's lo to the next slab's, and it
+ * alone adds to them (one thread runs a slab's blocks in order); a share for
+ * a sphere of another slab is spilled. A slab several times as long as the
+ * reach of a bond along the sphere order keeps the spills few in any model
+ * (with one-block slabs, 70 % of a wide model's bonds spilled). The slab size
+ * is the model's, not the thread count's: so are the sums. */
+#define DEM_SLABS 16
+
 /* A block of contact bonds [q * DEM_BOND_BLOCK, ...) and what its last pass
  * left for the serial end of the step. */
 typedef struct {
-    uint32_t lo;              /* it owns spheres [lo, next block's lo): it alone adds to them */
+    uint32_t lo;              /* its first (least) i when the bonds were ordered */
     size_t nbrk;              /* its bonds at a strength, ascending */
     uint32_t brk_idx[DEM_BOND_BLOCK];
     uint8_t brk_mode[DEM_BOND_BLOCK];
@@ -112,6 +121,7 @@ struct dem {
     dem_energy_t energy;
     dem_bond_block_t *blocks; /* the contact bonds' blocks (bonds only ever get fewer) */
     size_t nblocks;
+    size_t slab_blocks;       /* blocks per slab (DEM_SLABS) */
     double *scratch;          /* bond pass outputs: 8 per bond of a block, one block per thread */
     double *ps;               /* vector bond pass: each sphere's x y z vx vy vz wx wy as one line */
     double strain_next_j;     /* strain energy found by the last force pass that was asked */
