@@ -20,6 +20,12 @@ unshare --net -- true 2>/dev/null || { echo "test_nodes_udp_dem: SKIP: no networ
 # (docs/transports.md): the paced DEM plant is promised the tick only with
 # SCHED_FIFO, which the nodes ask for.
 chrt -f 1 true 2>/dev/null || { echo "test_nodes_udp_dem: SKIP: SCHED_FIFO not permitted here (root or CAP_SYS_NICE)"; exit 77; }
+# The DEM on the AVX2 path where the processor has it (the path of most
+# users' machines, slower than AVX-512), unless the caller chose one.
+if [ -z "${TENSILE_SIMD:-}" ] && grep -qw avx2 /proc/cpuinfo 2>/dev/null; then
+    export TENSILE_SIMD=avx2
+fi
+echo "test_nodes_udp_dem: DEM path ${TENSILE_SIMD:-auto}"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
