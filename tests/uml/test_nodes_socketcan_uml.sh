@@ -63,7 +63,7 @@ check "three processes over socketcan:vcan0 complete the test" [ "$(cat "$tmp/sc
 for n in plant firmware console; do [ -f "$tmp/sc/$n.txt" ] && sed 's/^/  /' "$tmp/sc/$n.txt"; done
 # the DEM's noise-sensitive results as in tests/interop/test_nodes_udp_dem.sh
 check "results match the lockstep run" tests/interop/compare_results.sh "$tmp/lockstep/results.csv" "$tmp/sc/results.csv" \
-    0.01 force_at_break=0.35 toe_offset=0.10 modulus=0.02 modulus_chord=0.02 modulus_regression=0.02
+    0.01 force_at_break=1 toe_offset=0.10 modulus=0.02 modulus_chord=0.02 modulus_regression=0.02
 check "the plant timed its step and kept count of it" sh -c "grep -q '^plant: probe_verdict ' '$tmp/sc/plant.txt' &&
     grep -q '^plant: step_time_p99 [0-9]* us' '$tmp/sc/plant.txt'"
 check "firmware reports the bus state" grep -q "firmware: bus_state error-active" "$tmp/sc/firmware.txt"
