@@ -259,8 +259,9 @@ static int ticks_of(const char *name, long n)
 
 /* Instructions per DEM step (callgrind, on dem_step and all it calls) of the
  * 5 300 sphere model and of the same spheres in ten times the area:
- * these do not depend on the load of a shared machine. valgrind runs the plain
- * C bond pass (it hides AVX-512). */
+ * these do not depend on the load of a shared machine. valgrind has no
+ * AVX-512, so auto takes the AVX2 path under it (TENSILE_SIMD=scalar for the
+ * reference). */
 static void instructions(const char *self)
 {
     if (system("command -v valgrind >/dev/null 2>&1") != 0) {
