@@ -857,16 +857,12 @@ static void compute_forces(dem_t *d, bool energy)
     memcpy(d->gf, gf, sizeof d->gf);
 }
 
-/* One step is kick (with the forces at x(n)), drift to x(n+1), forces at x(n+1):
- * the leapfrog form of velocity Verlet. Between steps positions and forces agree,
- * and velocities are those of the last drift. */
 static double wall_s(void)
 {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
-
 
 /* With threads left to the model (0), every thread or one, whichever steps
  * faster now: on a busy machine a thread that waits at every pass for a core
@@ -904,6 +900,9 @@ static void adapt_threads(dem_t *d, long nsteps, double seconds)
     d->threads = best ? d->threads_max : 1;
 }
 
+/* One step is kick (with the forces at x(n)), drift to x(n+1), forces at x(n+1):
+ * the leapfrog form of velocity Verlet. Between steps positions and forces agree,
+ * and velocities are those of the last drift. */
 void dem_step(dem_t *d, long nsteps, bool energy)
 {
     const double t0 = d->adapt.on ? wall_s() : 0.0;
