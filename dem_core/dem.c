@@ -763,10 +763,27 @@ __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
     const double dt = d->dt, alpha = d->cfg.damping;
     const kick_drift_fn kd = kick_drift_of(d->path);
     double *ke = energy ? d->ke_term : NULL;
+    /* The groups move first: their members' new state is set below by the
+     * thread that owns them. */
+    double gvmax2 = 0.0;
+    for (int g = 0; g < DEM_MAX_GROUPS; g++) {
+        double v2 = 0.0;
+        for (int k = 0; k < 3; k++) {
+            d->gu[g][k] += d->dt * d->gv[g][k];
+            v2 += d->gv[g][k] * d->gv[g][k];
+        }
+        if (d->gstart[g + 1] > d->gstart[g] && v2 > gvmax2)
+            gvmax2 = v2;
+    }
     double vmax2 = 0.0; /* a maximum: the same in any order */
 #pragma omp parallel num_threads(d->threads) if (d->threads > 1 && nf > KICK_CHUNK) \
     reduction(max : vmax2)
     {
+#ifdef _OPENMP
+        const bool last = omp_get_thread_num() == omp_get_num_threads() - 1;
+#else
+        const bool last = true;
+#endif
         /* Each thread the free spheres its bond blocks own, chunk by chunk. */
         size_t p0 = 0, p1 = nf;
 #ifdef _OPENMP
@@ -780,7 +797,29 @@ __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
             vmax2 = v2 > vmax2 ? v2 : vmax2;
             dem_force_records(d, c0, c1);
         }
+        /* The group members in touch follow their groups, on the last thread:
+         * they are the last spheres, which its bond blocks own, so their state
+         * stays in its core's caches. They carry the velocity of the drift they
+         * just made: the force laws read it as the motion since the last step,
+         * as they do for free ones. */
+        if (last) {
+            for (size_t q = 0; q < d->nkin_live; q++) {
+                const size_t i = d->kin_live[q];
+                const int g = d->group[i];
+                d->x[i] = d->x0[i - nf] + d->gu[g][0];
+                d->y[i] = d->y0[i - nf] + d->gu[g][1];
+                d->z[i] = d->z0[i - nf] + d->gu[g][2];
+                d->vx[i] = d->gv[g][0];
+                d->vy[i] = d->gv[g][1];
+                d->vz[i] = d->gv[g][2];
+                d->wx[i] = d->gw[g][0];
+                d->wy[i] = d->gw[g][1];
+                d->wz[i] = d->gw[g][2];
+                dem_force_records(d, i, i + 1);
+            }
+        }
     }
+    vmax2 = gvmax2 > vmax2 ? gvmax2 : vmax2;
 #undef PARTICLE_ARRAYS
     if (energy) {
         /* 1/2 m v(n-1/2).v(n+1/2): the leapfrog's own kinetic energy at step n,
@@ -790,30 +829,6 @@ __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
             ke += d->ke_term[i];
         d->energy.kinetic_j = 0.5 * ke;
         d->energy.kinetic_real_j = 0.5 * ke / d->cfg.mass_scale;
-    }
-    for (int g = 0; g < DEM_MAX_GROUPS; g++) {
-        double v2 = 0.0;
-        for (int k = 0; k < 3; k++) {
-            d->gu[g][k] += d->dt * d->gv[g][k];
-            v2 += d->gv[g][k] * d->gv[g][k];
-        }
-        if (d->gstart[g + 1] > d->gstart[g] && v2 > vmax2)
-            vmax2 = v2;
-    }
-    /* Members carry the velocity of the drift they just made: the force laws
-     * read it as the motion since the last step, as they do for free ones. */
-    for (size_t q = 0; q < d->nkin_live; q++) {
-        size_t i = d->kin_live[q];
-        int g = d->group[i];
-        d->x[i] = d->x0[i - nf] + d->gu[g][0];
-        d->y[i] = d->y0[i - nf] + d->gu[g][1];
-        d->z[i] = d->z0[i - nf] + d->gu[g][2];
-        d->vx[i] = d->gv[g][0];
-        d->vy[i] = d->gv[g][1];
-        d->vz[i] = d->gv[g][2];
-        d->wx[i] = d->gw[g][0];
-        d->wy[i] = d->gw[g][1];
-        d->wz[i] = d->gw[g][2];
     }
     memcpy(d->gv_last, d->gv, sizeof d->gv_last);
     memcpy(d->gw_last, d->gw, sizeof d->gw_last);
@@ -828,11 +843,10 @@ __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
 static void compute_forces(dem_t *d, bool energy)
 {
     /* The free particles' sums were cleared by the kick that used them (or
-     * at creation). */
-    for (size_t q = 0; q < d->nkin_live; q++) {
-        size_t i = d->kin_live[q];
-        d->fx[i] = d->fy[i] = d->fz[i] = d->tx[i] = d->ty[i] = d->tz[i] = 0.0;
-    }
+     * at creation); the contact-bond pass clears the group members' on the
+     * thread that owns them. */
+    if (d->cfg.bond_model == DEM_BOND_PARALLEL || d->bonds.n == 0)
+        dem_force_clear_members(d);
     d->contacts = 0;
     d->nbrk = 0;
     double e2 = 0.0, *strain2 = energy ? &e2 : NULL;

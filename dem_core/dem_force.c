@@ -216,6 +216,14 @@ static records_fn records_writer(const dem_t *d)
     return vector_paths[d->path].records;
 }
 
+void dem_force_clear_members(dem_t *d)
+{
+    for (size_t q = 0; q < d->nkin_live; q++) {
+        const size_t i = d->kin_live[q];
+        d->fx[i] = d->fy[i] = d->fz[i] = d->tx[i] = d->ty[i] = d->tz[i] = 0.0;
+    }
+}
+
 void dem_force_records(dem_t *d, size_t i0, size_t i1)
 {
     records_fn w = records_writer(d);
@@ -522,14 +530,8 @@ void dem_force_thread_spheres(const dem_t *d, int t, int n, size_t *p0, size_t *
  * velocity and record then stay in one core's caches from step to step. */
 __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2)
 {
-    records_fn rec = records_writer(d);
-    if (rec != NULL) {
-        /* The free spheres' records are written by each kick-drift (chunk by
-         * chunk, while the arrays are in cache) and at creation; the group
-         * members in touch move outside it. */
-        for (size_t q = 0; q < d->nkin_live; q++)
-            rec(d, d->kin_live[q], d->kin_live[q] + 1);
-    }
+    /* The records are up to date: the kick-drift writes the free spheres' and
+     * the group members' in touch, as does a neighbour-list rebuild. */
     const bond_pass_fn vec = vector_pass(d);
     const bool strain = strain2 != NULL;
     const size_t nblocks = active_blocks(d);
@@ -543,6 +545,8 @@ __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2
         double *scratch = d->scratch + (size_t)t * 8 * DEM_BOND_BLOCK;
         size_t b0, b1, p0 = 0, p1 = d->n;
         thread_blocks(d, t, nt, &b0, &b1);
+        if (b1 == nblocks && b1 > b0) /* the last slab owns the group members */
+            dem_force_clear_members(d);
         for (size_t q = b0; q < b1; q++)
             bond_block(d, q, scratch, vec, strain);
         if (nt > 1) {

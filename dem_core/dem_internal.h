@@ -156,6 +156,8 @@ void dem_force_blocks_free(dem_t *d);
 /* The spheres [p0, p1) thread t of n integrates: those its share of the bond
  * blocks owns. */
 void dem_force_thread_spheres(const dem_t *d, int t, int n, size_t *p0, size_t *p1);
+/* The group members in touch: their force and torque sums set to zero. */
+void dem_force_clear_members(dem_t *d);
 /* The vector bond pass's records of spheres [i0, i1) from their arrays (none
  * where the scalar pass runs). */
 void dem_force_records(dem_t *d, size_t i0, size_t i1);

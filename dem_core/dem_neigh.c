@@ -139,6 +139,10 @@ int dem_neigh_build(dem_t *d)
     for (size_t i = d->nfree; i < d->n; i++)
         if (live[i])
             d->kin_live[d->nkin_live++] = (uint32_t)i;
+    /* Their records, for the vector bond pass (the kick-drift writes them from
+     * the next step on; a member just come in touch has none yet). */
+    for (size_t q = 0; q < d->nkin_live; q++)
+        dem_force_records(d, d->kin_live[q], d->kin_live[q] + 1);
     d->travel_m = 0.0;
     d->rebuilds++;
     return 0;
