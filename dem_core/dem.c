@@ -405,6 +405,7 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
     d->cfg = *cfg;
     d->path = path;
     d->threads_max = cfg->threads > 0 ? cfg->threads : dem_threads_available();
+    d->slab_blocks = 1; /* until the contact bonds' blocks are made */
     d->adapt.on = cfg->threads == 0 && d->threads_max > 1;
     /* Automatic: a short first window on one thread (safe on a busy machine),
      * then a try on all, cut short if they crawl. */

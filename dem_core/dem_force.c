@@ -261,7 +261,6 @@ static void unbond_flagged(const dem_t *d, dem_bond_block_t *blk, const bond_pas
     }
 }
 
-
 /* Applies perm (new position -> old, within [k0, k0 + n)) to one array. */
 static void permute_f64(double *a, size_t k0, const uint16_t *perm, size_t n)
 {
@@ -352,7 +351,7 @@ void dem_force_blocks_free(dem_t *d)
 }
 
 /* Pass 2 of one block: F on i, -F on j; n x fs times each side's lever arm on
- * both. Bonds come in runs of one i (dem_force_order_bonds), so i's share is
+ * both. Bonds come in runs of one i (order_bonds), so i's share is
  * summed in registers over its run and stored once (j > i, so no j of the run
  * is this i). A bond moved by a break's swap-remove is a run of its own: any
  * order gives the right sums. A sphere outside the block's own range [lo, hi)
@@ -491,9 +490,10 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
     scatter_block(d, blk, &a, k0, k1, lo, hi);
 }
 
+/* The contact bonds' blocks left after breaks (parallel bonds have none). */
 static size_t active_blocks(const dem_t *d)
 {
-    return (d->bonds.n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK;
+    return d->blocks != NULL ? (d->bonds.n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK : 0;
 }
 
 /* The blocks [b0, b1) thread t of n runs: whole slabs, contiguous shares,

@@ -40,7 +40,8 @@ typedef struct {
  * alone adds to them (one thread runs a slab's blocks in order); a share for
  * a sphere of another slab is spilled. A slab several times as long as the
  * reach of a bond along the sphere order keeps the spills few in any model
- * (with one-block slabs, 70 % of a wide model's bonds spilled). The slab size
+ * (53 000 finer spheres: 72 % of the bonds reach beyond a one-block owner,
+ * 8 % beyond their 15-block slab). The slab size
  * is the model's, not the thread count's: so are the sums. */
 #define DEM_SLABS 16
 

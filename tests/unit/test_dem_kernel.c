@@ -102,6 +102,41 @@ static void any_thread_count_gives_the_same_bits(void **state)
     }
 }
 
+/* Parallel bonds have no blocks (their pass is scalar and serial), but the
+ * kick-drift still runs on the threads: the same bits as one thread. */
+static void parallel_bonds_on_threads_give_the_same_bits(void **state)
+{
+    (void)state;
+    dumbbell_t g = dumbbell_default();
+    dem_specimen_config_t c;
+    char err[256];
+    assert_int_equal(dem_specimen_preset("", &c, err, sizeof err), 0);
+    c.model.bond_model = DEM_BOND_PARALLEL;
+    dem_specimen_t *m[2];
+    for (int k = 0; k < 2; k++) {
+        c.model.threads = k + 1;
+        m[k] = dem_specimen_create(&g, &c, err, sizeof err);
+        assert_non_null(m[k]);
+    }
+    for (int t = 1; t <= 20; t++) {
+        double f0 = dem_specimen_pull(m[0], t * 25e-6, 1e-3);
+        double f1 = dem_specimen_pull(m[1], t * 25e-6, 1e-3);
+        assert_true(f0 != 0.0);
+        assert_memory_equal(&f0, &f1, sizeof f0);
+    }
+    dem_stats_t st;
+    dem_stats(dem_specimen_model(m[0]), &st);
+    for (size_t i = 0; i < st.particles; i++) {
+        dem_particle_t p0, p1;
+        dem_particle(dem_specimen_model(m[0]), i, &p0);
+        dem_particle(dem_specimen_model(m[1]), i, &p1);
+        assert_memory_equal(p0.pos, p1.pos, sizeof p0.pos);
+        assert_memory_equal(p0.force, p1.force, sizeof p0.force);
+    }
+    dem_specimen_destroy(m[0]);
+    dem_specimen_destroy(m[1]);
+}
+
 /* 0 threads: every core this process may use. */
 static void zero_threads_is_every_core(void **state)
 {
@@ -166,6 +201,7 @@ int main(void)
         { "neon_gives_the_scalar_bits", path_against_reference, NULL, NULL,
           (void *)(intptr_t)DEM_SIMD_NEON },
         cmocka_unit_test(any_thread_count_gives_the_same_bits),
+        cmocka_unit_test(parallel_bonds_on_threads_give_the_same_bits),
         cmocka_unit_test(zero_threads_is_every_core),
         cmocka_unit_test(tensile_simd_is_parsed_and_refuses_clearly),
     };
