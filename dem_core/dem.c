@@ -806,16 +806,7 @@ __attribute__((noinline)) static double integrate(dem_t *d, bool energy)
         if (last) {
             for (size_t q = 0; q < d->nkin_live; q++) {
                 const size_t i = d->kin_live[q];
-                const int g = d->group[i];
-                d->x[i] = d->x0[i - nf] + d->gu[g][0];
-                d->y[i] = d->y0[i - nf] + d->gu[g][1];
-                d->z[i] = d->z0[i - nf] + d->gu[g][2];
-                d->vx[i] = d->gv[g][0];
-                d->vy[i] = d->gv[g][1];
-                d->vz[i] = d->gv[g][2];
-                d->wx[i] = d->gw[g][0];
-                d->wy[i] = d->gw[g][1];
-                d->wz[i] = d->gw[g][2];
+                dem_member_follow(d, i, d->gv[d->group[i]], d->gw[d->group[i]]);
                 dem_force_records(d, i, i + 1);
             }
         }
@@ -1006,6 +997,11 @@ dem_simd_t dem_simd(const dem_t *d)
 int dem_threads(const dem_t *d)
 {
     return d->threads_max;
+}
+
+bool dem_threads_automatic(const dem_t *d)
+{
+    return d->adapt.on;
 }
 
 double dem_threads_share(const dem_t *d)

@@ -191,6 +191,7 @@ dem_simd_t dem_simd(const dem_t *d);
 int dem_threads(const dem_t *d);
 int dem_threads_available(void);
 double dem_threads_share(const dem_t *d);
+bool dem_threads_automatic(const dem_t *d); /* threads 0, with more than one core */
 void dem_particle(const dem_t *d, size_t id, dem_particle_t *p);
 /* Bonds: k < bonds_made; intact ones first, then the broken in order of breaking. */
 void dem_bond(const dem_t *d, size_t k, dem_bond_info_t *b);

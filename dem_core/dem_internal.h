@@ -140,6 +140,23 @@ struct dem {
  * (wz stays in its array: eight doubles are one cache line). */
 #define DEM_PS_STRIDE 8
 
+/* Group member i where its group has taken it, moving with velocity v and
+ * spin w. */
+static inline void dem_member_follow(dem_t *d, size_t i, const double v[3], const double w[3])
+{
+    const int g = d->group[i];
+    const size_t m = i - d->nfree;
+    d->x[i] = d->x0[m] + d->gu[g][0];
+    d->y[i] = d->y0[m] + d->gu[g][1];
+    d->z[i] = d->z0[m] + d->gu[g][2];
+    d->vx[i] = v[0];
+    d->vy[i] = v[1];
+    d->vz[i] = v[2];
+    d->wx[i] = w[0];
+    d->wy[i] = w[1];
+    d->wz[i] = w[2];
+}
+
 /* dem_neigh.c: (re)builds the Verlet list of unbonded candidate pairs. */
 int dem_neigh_build(dem_t *d);
 

@@ -41,15 +41,7 @@ int dem_neigh_build(dem_t *d)
     for (size_t i = d->nfree; i < d->n; i++) {
         int g = d->group[i];
         d->fx[i] = d->fy[i] = d->fz[i] = d->tx[i] = d->ty[i] = d->tz[i] = 0.0;
-        d->vx[i] = d->gv_last[g][0];
-        d->vy[i] = d->gv_last[g][1];
-        d->vz[i] = d->gv_last[g][2];
-        d->wx[i] = d->gw_last[g][0];
-        d->wy[i] = d->gw_last[g][1];
-        d->wz[i] = d->gw_last[g][2];
-        d->x[i] = d->x0[i - d->nfree] + d->gu[g][0];
-        d->y[i] = d->y0[i - d->nfree] + d->gu[g][1];
-        d->z[i] = d->z0[i - d->nfree] + d->gu[g][2];
+        dem_member_follow(d, i, d->gv_last[g], d->gw_last[g]);
     }
     double lo[3] = { d->x[0], d->y[0], d->z[0] }, hi[3] = { d->x[0], d->y[0], d->z[0] };
     for (size_t i = 1; i < d->n; i++) {

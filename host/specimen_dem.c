@@ -85,7 +85,6 @@ typedef struct {
     double *times;
     bool was_broken;
     char output_error[160];
-    bool threads_auto;
 } dem_spec_t;
 
 static const specimen_ops_t spec_ops;
@@ -234,7 +233,6 @@ specimen_t *specimen_dem_create(const char *preset, const dumbbell_t *geometry,
         return NULL;
     }
     c.model.threads = (int)threads;
-    const bool threads_auto = threads == 0.0;
     c.pack.seed = seed;
     dem_spec_t *s = calloc(1, sizeof *s);
     if (s == NULL) {
@@ -247,7 +245,6 @@ specimen_t *specimen_dem_create(const char *preset, const dumbbell_t *geometry,
         return NULL;
     }
     s->base.ops = &spec_ops;
-    s->threads_auto = threads_auto;
     return &s->base;
 }
 
@@ -293,7 +290,7 @@ int specimen_dem_stats(const specimen_t *sp, specimen_dem_stats_t *st)
     const dem_t *d = dem_specimen_model(s->core);
     *st = (specimen_dem_stats_t){ .wall_s = s->wall_s, .snapshots = s->snapshots,
                                   .simd = dem_simd_name(dem_simd(d)), .threads = dem_threads(d),
-                                  .threads_auto = s->threads_auto,
+                                  .threads_auto = dem_threads_automatic(d),
                                   .threads_share = dem_threads_share(d) };
     dem_specimen_stats(s->core, &st->dem);
     st->realtime_factor = s->wall_s > 0.0 ? st->dem.time_s / s->wall_s : 0.0;
