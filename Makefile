@@ -3,7 +3,10 @@
 CC      ?= gcc
 BUILD   := build
 WARN    := -Wall -Wextra -Werror
-CSTD    := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE
+# Includes across folders name the folder from the top ("proto/proto.h",
+# "host/plant/plant.h"): the floor an include reaches is in its text, and
+# tools/check_layers.sh reads it there (docs/architecture.md).
+CSTD    := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -I.
 OPT     ?= -O2 -g
 DEPS    := -MMD -MP
 CFLAGS_HOST := $(CSTD) $(WARN) $(OPT) $(DEPS)
@@ -19,12 +22,17 @@ OPENMP      ?= -fopenmp
 CFLAGS_DEM  := $(CSTD) $(WARN) -O3 -g -ffp-contract=off -fno-math-errno -Wno-psabi $(OPENMP) $(DEPS)
 LDLIBS_HOST := -lcsv -lmsgpackc -lm $(OPENMP)
 
+# proto/proto.c (the codec) is in the firmware image and built as firmware;
+# proto/proto_text.c (the table's names and units) is the host's.
+PROTO_SRC := proto/proto.c
+PROTO_TEXT_SRC := proto/proto_text.c
 FW_SRC   := $(wildcard firmware/*.c)
 HAL_SRC  := $(filter-out hal/hal_sim.c,$(wildcard hal/*.c))
 SIM_SRC  := $(wildcard hal/hal_sim.c)
 DEM_SRC  := $(wildcard dem_core/*.c)
-HOST_SRC := $(filter-out host/main.c,$(wildcard host/*.c))
+HOST_SRC := $(filter-out host/cli/main.c,$(wildcard host/*/*.c)) $(PROTO_TEXT_SRC)
 
+PROTO_OBJ := $(PROTO_SRC:%.c=$(BUILD)/%.o)
 FW_OBJ   := $(FW_SRC:%.c=$(BUILD)/%.o)
 HAL_OBJ  := $(HAL_SRC:%.c=$(BUILD)/%.o)
 SIM_OBJ  := $(SIM_SRC:%.c=$(BUILD)/%.o)
@@ -47,6 +55,9 @@ all: $(BUILD)/tensile
 $(BUILD)/firmware/%.o: firmware/%.c
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_FW) -c $< -o $@
+$(PROTO_OBJ): $(BUILD)/%.o: %.c
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_FW) -c $< -o $@
 $(BUILD)/dem_core/%.o: dem_core/%.c
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_DEM) -c $< -o $@
@@ -54,14 +65,14 @@ $(BUILD)/%.o: %.c
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -c $< -o $@
 
-$(BUILD)/libtensile.a: $(FW_OBJ) $(HAL_OBJ) $(SIM_OBJ) $(DEM_OBJ) $(HOST_OBJ)
+$(BUILD)/libtensile.a: $(PROTO_OBJ) $(FW_OBJ) $(HAL_OBJ) $(SIM_OBJ) $(DEM_OBJ) $(HOST_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/tensile: $(BUILD)/host/main.o $(BUILD)/libtensile.a
+$(BUILD)/tensile: $(BUILD)/host/cli/main.o $(BUILD)/libtensile.a
 	$(CC) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)
 
-$(FW_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(FW_OBJ) $(MOCK_OBJ) $(HAL_OBJ)
+$(FW_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(PROTO_OBJ) $(FW_OBJ) $(MOCK_OBJ) $(HAL_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lmsgpackc -lm
 $(DEM_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(DEM_OBJ)
@@ -84,8 +95,8 @@ deps:
 test: deps all $(FW_TESTS) $(DEM_TESTS) $(HOST_TESTS) $(INT_TESTS)
 	@tools/run_tests.sh $(FW_TESTS) $(DEM_TESTS) $(HOST_TESTS) $(INT_TESTS)
 
-check-firmware: $(FW_OBJ)
-	@tools/check_firmware.sh $(FW_OBJ)
+check-firmware: $(PROTO_OBJ) $(FW_OBJ)
+	@tools/check_firmware.sh $(PROTO_OBJ) $(FW_OBJ)
 
 bench: deps all $(BENCH_BIN)
 	@tools/bench.sh $(BENCH_BIN)

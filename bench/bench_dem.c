@@ -22,15 +22,15 @@
  * ten times the particles, and callgrind's instructions per step.
  * --steps-only: the step figures alone; --once-default: one whole-machine
  * test of the default specimen on one thread, printing its ticks (callgrind). */
-#include <stdio.h>                    /* printf, popen */
-#include <stdlib.h>                   /* qsort, exit, atol, system */
-#include <string.h>                   /* strcmp, strcpy */
-#include <time.h>                     /* clock_gettime */
-#include "../dem_core/dem.h"          /* dem_stats */
-#include "../dem_core/dem_specimen.h" /* dem_specimen_* */
-#include "../dem_core/dumbbell.h"     /* dumbbell_default */
-#include "../host/run.h"              /* run_*: the whole machine */
-#include "../host/specimen_dem.h"     /* specimen_dem_create, specimen_dem_stats */
+#include <stdio.h>                      /* printf, popen */
+#include <stdlib.h>                     /* qsort, exit, atol, system */
+#include <string.h>                     /* strcmp, strcpy */
+#include <time.h>                       /* clock_gettime */
+#include "dem_core/dem.h"               /* dem_stats */
+#include "dem_core/dem_specimen.h"      /* dem_specimen_* */
+#include "dem_core/dumbbell.h"          /* dumbbell_default */
+#include "host/lockstep/run.h"          /* run_*: the whole machine */
+#include "host/specimen/specimen_dem.h" /* specimen_dem_create, specimen_dem_stats */
 
 #define SPEED_M_PER_S (5e-3 / 60.0)
 

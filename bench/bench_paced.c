@@ -10,16 +10,16 @@
  *   bench: paced_sensor_latency_p99_us (SYNC sent to SENSOR received)
  * Needs root for the namespace; says SKIP otherwise. Run from the repository root. */
 #define _GNU_SOURCE          /* unshare, CLONE_NEWNET */
-#include <fcntl.h>           /* open */
-#include <sched.h>           /* unshare */
-#include <signal.h>          /* kill, SIGTERM */
-#include <stdio.h>           /* printf, fdopen */
-#include <stdlib.h>          /* getenv, atof, system, mkdtemp */
-#include <string.h>          /* strncmp, sscanf */
-#include <sys/wait.h>        /* waitpid */
-#include <unistd.h>          /* fork, pipe, dup2, usleep */
-#include "../host/cli.h"     /* cli_plant, cli_firmware, cli_console */
-#include "../host/paced.h"   /* paced_pin_cpu */
+#include <fcntl.h>             /* open */
+#include <sched.h>             /* unshare */
+#include <signal.h>            /* kill, SIGTERM */
+#include <stdio.h>             /* printf, fdopen */
+#include <stdlib.h>            /* getenv, atof, system, mkdtemp */
+#include <string.h>            /* strncmp, sscanf */
+#include <sys/wait.h>          /* waitpid */
+#include <unistd.h>            /* fork, pipe, dup2, usleep */
+#include "host/cli/cli.h"      /* cli_plant, cli_firmware, cli_console */
+#include "host/common/paced.h" /* paced_pin_cpu */
 
 /* A node in a child process, pinned to cpu (-1: anywhere). */
 static pid_t spawn(int (*entry)(int, char **), char **argv, int out_fd, int cpu)

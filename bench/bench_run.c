@@ -4,11 +4,11 @@
  *   prints `bench: lockstep_realtime_factor VALUE machine_s_per_wall_s` (median
  *   of RUNS whole tests of the elastic specimen) and the ticks of one test;
  *   --once runs one test and prints its tick count (for callgrind). */
-#include <stdio.h>   /* printf */
-#include <stdlib.h>  /* atoi, qsort */
-#include <string.h>  /* strcmp */
-#include <time.h>    /* clock_gettime */
-#include "../host/run.h" /* run_* */
+#include <stdio.h>             /* printf */
+#include <stdlib.h>            /* atoi, qsort */
+#include <string.h>            /* strcmp */
+#include <time.h>              /* clock_gettime */
+#include "host/lockstep/run.h" /* run_* */
 
 static double now_s(void)
 {

@@ -27,9 +27,9 @@
 #ifndef ACQUIRE_H
 #define ACQUIRE_H
 
-#include <stdbool.h>   /* bool */
-#include <stdint.h>    /* int32_t, int64_t, uint32_t */
-#include "../hal/hal.h" /* hal_sample_t */
+#include <stdbool.h> /* bool */
+#include <stdint.h>  /* int32_t, int64_t, uint32_t */
+#include "hal/hal.h" /* hal_sample_t */
 
 #define ACQ_FILTER_LEN 8 /* moving-average length, samples (ms) */
 #define ACQ_ADC_MAX 8388607    /* signed 24-bit ADC rails */

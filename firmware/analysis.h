@@ -43,12 +43,12 @@
 #ifndef ANALYSIS_H
 #define ANALYSIS_H
 
-#include <stdbool.h> /* bool */
-#include <stdint.h>  /* int32_t, uint8_t, uint32_t */
-#include "fit.h"     /* fit_line_t */
-#include "modulus.h" /* mod_result_t */
-#include "proto.h"   /* PROTO_RES_COUNT */
-#include "record.h"  /* rec_t */
+#include <stdbool.h>     /* bool */
+#include <stdint.h>      /* int32_t, uint8_t, uint32_t */
+#include "fit.h"         /* fit_line_t */
+#include "modulus.h"     /* mod_result_t */
+#include "proto/proto.h" /* PROTO_RES_COUNT */
+#include "record.h"      /* rec_t */
 
 #define ANALYSIS_HISTORY 16 /* samples kept to find the break point; a power of two */
 #define ANALYSIS_HEAD_EXTRA_PPM 10000 /* the record's head: the modulus window's top + 1 % strain */

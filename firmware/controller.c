@@ -1,6 +1,6 @@
 /* controller.c - the 1 kHz tick that ties the modules to the HAL (see controller.h). */
 #include "controller.h"
-#include "../hal/hal.h" /* hal_*: the only door to the machine */
+#include "hal/hal.h"    /* hal_*: the only door to the machine */
 #include "acquire.h"    /* acq_t: force, position, extension */
 #include "fixed.h"      /* fx_sat_i32 */
 #include "motion.h"     /* motion_t: reference and position loop */

@@ -29,10 +29,10 @@
 #ifndef CONTROLLER_H
 #define CONTROLLER_H
 
-#include <stdbool.h>  /* bool */
-#include <stdint.h>   /* int32_t, uint8_t, uint16_t, uint32_t */
-#include "analysis.h" /* analysis_result_t */
-#include "proto.h"    /* PROTO_RES_COUNT */
+#include <stdbool.h>     /* bool */
+#include <stdint.h>      /* int32_t, uint8_t, uint16_t, uint32_t */
+#include "analysis.h"    /* analysis_result_t */
+#include "proto/proto.h" /* PROTO_RES_COUNT */
 
 #define CTL_RX_PER_TICK 16         /* bus frames handled per tick; the rest wait in the HAL */
 #define CTL_PROTOCOL_QUIET_TICKS 100 /* a new protocol-error burst after this much quiet */

@@ -1,6 +1,6 @@
 /* nmt.c - NMT slave and heartbeat producer (see nmt.h). */
 #include "nmt.h"
-#include "proto.h" /* proto_decode_nmt, proto_encode_heartbeat, PROTO_NMT_*, PROTO_HB_* */
+#include "proto/proto.h" /* proto_decode_nmt, proto_encode_heartbeat, PROTO_NMT_*, PROTO_HB_* */
 
 static void heartbeat(struct can_frame *f, uint8_t state)
 {

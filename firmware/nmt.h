@@ -15,7 +15,7 @@
 
 #include <stdbool.h>          /* bool */
 #include <stdint.h>           /* uint8_t, uint32_t */
-#include "../hal/can_frame.h" /* struct can_frame */
+#include "proto/can_frame.h"  /* struct can_frame */
 
 #define NMT_HEARTBEAT_TICKS 100 /* producer heartbeat time, ms */
 

@@ -1,8 +1,8 @@
 /* safety.c - fault conditions and their bookkeeping (see safety.h). */
 #include "safety.h"
-#include "../hal/hal.h" /* HAL_IN_* */
-#include "acquire.h"    /* ACQ_ADC_MIN, ACQ_ADC_MAX */
-#include "proto.h"      /* PROTO_EMCY_*, PROTO_ERRREG_* */
+#include "hal/hal.h"     /* HAL_IN_* */
+#include "acquire.h"     /* ACQ_ADC_MIN, ACQ_ADC_MAX */
+#include "proto/proto.h" /* PROTO_EMCY_*, PROTO_ERRREG_* */
 
 void safety_init(safety_t *s, const safety_cfg_t *cfg)
 {

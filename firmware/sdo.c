@@ -1,6 +1,6 @@
 /* sdo.c - expedited SDO server on the parameter table (see sdo.h). */
 #include "sdo.h"
-#include "proto.h" /* proto_decode_sdo, proto_encode_sdo, PROTO_SDO_* */
+#include "proto/proto.h" /* proto_decode_sdo, proto_encode_sdo, PROTO_SDO_* */
 
 #define SDO_CCS_DOWNLOAD_2 0x2BU /* expedited, size indicated, n = 2 unused bytes */
 #define SDO_CCS_DOWNLOAD_1 0x2FU /* n = 3 */

@@ -16,7 +16,7 @@
 
 #include <stdbool.h>            /* bool */
 #include <stdint.h>             /* uint32_t */
-#include "../hal/can_frame.h"   /* struct can_frame */
+#include "proto/can_frame.h"    /* struct can_frame */
 #include "params.h"             /* param_id_t */
 
 typedef enum {

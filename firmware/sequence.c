@@ -1,8 +1,8 @@
 /* sequence.c - the test sequence state machine (see sequence.h). */
 #include "sequence.h"
-#include "fixed.h"  /* fx_abs_sat */
-#include "proto.h"  /* PROTO_STATE_*, PROTO_CMD_*, PROTO_METHOD_* */
-#include "safety.h" /* SAFETY_LIMIT_* */
+#include "fixed.h"       /* fx_abs_sat */
+#include "proto/proto.h" /* PROTO_STATE_*, PROTO_CMD_*, PROTO_METHOD_* */
+#include "safety.h"      /* SAFETY_LIMIT_* */
 
 void seq_init(seq_t *s, const seq_cfg_t *cfg)
 {

@@ -15,9 +15,9 @@
 
 #include <stdbool.h>          /* bool */
 #include <stdint.h>           /* int32_t, uint8_t, uint32_t */
-#include "../hal/can_frame.h" /* struct can_frame */
+#include "proto/can_frame.h"  /* struct can_frame */
 #include "analysis.h"         /* analysis_result_t */
-#include "proto.h"            /* proto_status_t */
+#include "proto/proto.h"      /* proto_status_t */
 
 #define TELE_STATUS_TICKS 100 /* STATUS at least this often */
 

@@ -7,8 +7,8 @@
 #ifndef CAN_PORT_H
 #define CAN_PORT_H
 
-#include <stdint.h>    /* uint32_t, uint64_t */
-#include "can_frame.h" /* struct can_frame */
+#include <stdint.h>          /* uint32_t, uint64_t */
+#include "proto/can_frame.h" /* struct can_frame */
 
 typedef enum {
     CAN_OK = 0,

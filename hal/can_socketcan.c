@@ -2,13 +2,13 @@
 #define _GNU_SOURCE /* ppoll (can_fd_wait.h): a wait with microsecond resolution */
 #include "can_socketcan.h"
 #include "can_fd_wait.h"     /* can_fd_wait */
-#include <errno.h>            /* errno, E* */
-#include <linux/can/error.h>  /* CAN_ERR_* */
-#include <linux/can/raw.h>    /* SOL_CAN_RAW, CAN_RAW_* */
-#include <net/if.h>           /* if_nametoindex */
-#include <string.h>           /* memset, memcpy, strlen */
-#include <sys/socket.h>       /* socket, setsockopt, recvmsg, SO_RXQ_OVFL */
-#include <unistd.h>           /* write, close */
+#include <errno.h>           /* errno, E* */
+#include <linux/can/error.h> /* CAN_ERR_* */
+#include <linux/can/raw.h>   /* SOL_CAN_RAW, CAN_RAW_* */
+#include <net/if.h>          /* if_nametoindex */
+#include <string.h>          /* memset, memcpy, strlen */
+#include <sys/socket.h>      /* socket, setsockopt, recvmsg, SO_RXQ_OVFL */
+#include <unistd.h>          /* write, close */
 
 static can_socketcan_t *sc_of(can_port_t *port)
 {

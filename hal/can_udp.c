@@ -1,17 +1,17 @@
 /* can_udp.c - a CAN port on UDP multicast, python-can udp_multicast compatible (see can_udp.h). */
 #define _GNU_SOURCE /* ppoll (can_fd_wait.h): a wait with microsecond resolution */
 #include "can_udp.h"
-#include "can_fd_wait.h"     /* can_fd_wait */
-#include <arpa/inet.h>  /* inet_pton */
-#include <errno.h>      /* errno, E* */
-#include <math.h>       /* isfinite */
-#include <msgpack.h>    /* msgpack_packer, msgpack_unpack, msgpack_zone */
-#include <net/if.h>     /* if_nametoindex */
-#include <stdio.h>      /* snprintf */
-#include <string.h>     /* memcmp, memcpy, memset, strlen */
-#include <sys/socket.h> /* socket, bind, connect, recvmsg, send, SO_RXQ_OVFL */
-#include <time.h>       /* clock_gettime */
-#include <unistd.h>     /* close */
+#include "can_fd_wait.h" /* can_fd_wait */
+#include <arpa/inet.h>   /* inet_pton */
+#include <errno.h>       /* errno, E* */
+#include <math.h>        /* isfinite */
+#include <msgpack.h>     /* msgpack_packer, msgpack_unpack, msgpack_zone */
+#include <net/if.h>      /* if_nametoindex */
+#include <stdio.h>       /* snprintf */
+#include <string.h>      /* memcmp, memcpy, memset, strlen */
+#include <sys/socket.h>  /* socket, bind, connect, recvmsg, send, SO_RXQ_OVFL */
+#include <time.h>        /* clock_gettime */
+#include <unistd.h>      /* close */
 
 /* The keys, in python-can's order (pack_message's dict): the encoder writes
  * them so, and the decoder marks each one off as it is seen. */

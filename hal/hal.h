@@ -15,9 +15,9 @@
 #ifndef HAL_H
 #define HAL_H
 
-#include <stdbool.h>   /* bool */
-#include <stdint.h>    /* int32_t, uint8_t, uint32_t */
-#include "can_frame.h" /* struct can_frame */
+#include <stdbool.h>         /* bool */
+#include <stdint.h>          /* int32_t, uint8_t, uint32_t */
+#include "proto/can_frame.h" /* struct can_frame */
 
 /* Digital input bits (HAL_IN_*), active high: 1 means the condition is present. */
 #define HAL_IN_LIMIT_LOWER 0x01U /* lower travel limit switch hit */

@@ -1,7 +1,7 @@
 /* hal_sim.c - the HAL over CAN, for the simulated controller (see hal_sim.h). */
 #include "hal_sim.h"
 #include <stddef.h>            /* NULL */
-#include "../firmware/proto.h" /* proto_decode_sensor, proto_encode_drive_cmd, IDs */
+#include "proto/proto.h"       /* proto_decode_sensor, proto_encode_drive_cmd, IDs */
 #include "hal.h"               /* the interface implemented here */
 
 typedef struct {

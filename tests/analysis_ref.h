@@ -9,12 +9,13 @@
 #ifndef ANALYSIS_REF_H
 #define ANALYSIS_REF_H
 
-#include <math.h>     /* exp, fabs, fmin, pow, sqrt */
-#include <stdbool.h>  /* bool */
-#include <stdint.h>   /* int32_t, uint64_t */
-#include <stdlib.h>   /* malloc, free */
-#include "../firmware/analysis.h" /* analysis_cfg_t, analysis_result_t, PROTO_RES_* */
-#include "test_util.h"             /* assert_rel */
+#include <math.h>              /* exp, fabs, fmin, pow, sqrt */
+#include <stdbool.h>           /* bool */
+#include <stdint.h>            /* int32_t, uint64_t */
+#include <stdlib.h>            /* malloc, free */
+#include "firmware/analysis.h" /* analysis_cfg_t, analysis_result_t, PROTO_RES_* */
+#include "test_util.h"         /* assert_rel */
+#include "proto/proto_text.h"  /* proto_*_name */
 
 #define L0_UM 50000.0   /* gauge length */
 #define AREA_MM2 10.0   /* 5 mm x 2 mm neck */

@@ -24,9 +24,9 @@ if command -v arm-none-eabi-gcc >/dev/null 2>&1; then
     out=build/arm
     mkdir -p "$out"
     objs=""
-    for c in firmware/*.c; do
+    for c in proto/proto.c firmware/*.c; do
         o="$out/$(basename "$c" .c).o"
-        arm-none-eabi-gcc -std=c11 -Wall -Wextra -Werror -O2 -mcpu=cortex-m4 -mthumb \
+        arm-none-eabi-gcc -std=c11 -I. -Wall -Wextra -Werror -O2 -mcpu=cortex-m4 -mthumb \
             -mfloat-abi=hard -mfpu=fpv4-sp-d16 -mgeneral-regs-only -ffreestanding \
             -DCAN_FRAME_FREESTANDING -c "$c" -o "$o"
         objs="$objs $o"

@@ -26,7 +26,7 @@ xflags     = $(filter-out $(XFLAGS_DROP),$(1))
 XOMP      := $(filter -fopenmp,$(CFLAGS_DEM) $(CFLAGS_HOST) $(LDFLAGS))
 
 X_DEM_OBJ  := $(DEM_SRC:%.c=$(XBUILD)/%.o)
-X_OBJ      := $(FW_SRC:%.c=$(XBUILD)/%.o) $(HAL_SRC:%.c=$(XBUILD)/%.o) \
+X_OBJ      := $(PROTO_SRC:%.c=$(XBUILD)/%.o) $(FW_SRC:%.c=$(XBUILD)/%.o) $(HAL_SRC:%.c=$(XBUILD)/%.o) \
               $(SIM_SRC:%.c=$(XBUILD)/%.o) $(X_DEM_OBJ) $(HOST_SRC:%.c=$(XBUILD)/%.o)
 X_DEM_TESTS := $(patsubst tests/unit/%.c,$(XBUILD)/tests/%,$(wildcard tests/unit/test_dem_*.c))
 X_LINKS    := $(XSONAMES:%=$(XBUILD)/lib/%)
@@ -35,6 +35,9 @@ X_LINKS    := $(XSONAMES:%=$(XBUILD)/lib/%)
 cross-aarch64: $(XBUILD)/tensile $(X_DEM_TESTS)
 
 $(XBUILD)/firmware/%.o: firmware/%.c
+	@mkdir -p $(@D)
+	$(XCC) $(call xflags,$(CFLAGS_FW)) -c $< -o $@
+$(PROTO_SRC:%.c=$(XBUILD)/%.o): $(XBUILD)/%.o: %.c
 	@mkdir -p $(@D)
 	$(XCC) $(call xflags,$(CFLAGS_FW)) -c $< -o $@
 $(XBUILD)/dem_core/%.o: dem_core/%.c
@@ -52,7 +55,7 @@ $(X_LINKS): $(XBUILD)/lib/%:
 
 $(XBUILD)/libtensile.a: $(X_OBJ)
 	rm -f $@ && $(XCROSS)ar rcs $@ $^
-$(XBUILD)/tensile: $(XBUILD)/host/main.o $(XBUILD)/libtensile.a | $(X_LINKS)
+$(XBUILD)/tensile: $(XBUILD)/host/cli/main.o $(XBUILD)/libtensile.a | $(X_LINKS)
 	$(XCC) $(XOMP) -o $@ $^ -L$(XBUILD)/lib $(LDLIBS_HOST)
 $(X_DEM_TESTS): $(XBUILD)/tests/%: tests/unit/%.c $(X_DEM_OBJ) | $(X_LINKS)
 	@mkdir -p $(@D)

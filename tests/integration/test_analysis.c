@@ -11,20 +11,20 @@
  * with a 0.2 mm grip toe: compensated, modulus and strain within 1 % of the
  * toe-free machine's. And what must be refused: bad CSV files (the error
  * names the line), out-of-range and crossed method parameters. */
-#include <stdarg.h> /* cmocka */
-#include <stddef.h> /* cmocka */
-#include <setjmp.h> /* cmocka */
+#include <stdarg.h>              /* cmocka */
+#include <stddef.h>              /* cmocka */
+#include <setjmp.h>              /* cmocka */
 #include <cmocka.h>
-#include <math.h>                        /* fabs */
-#include <stdio.h>                       /* fopen, fprintf */
-#include <stdlib.h>                      /* mkstemp, malloc */
-#include <string.h>                      /* strstr, strcpy */
-#include <unistd.h>                      /* unlink */
-#include "../../dem_core/dumbbell.h"     /* dumbbell_compliance */
-#include "../../firmware/controller.h"   /* ctl_view */
-#include "../../host/run.h"              /* run_* */
-#include "../analysis_ref.h"             /* the reference, the curves, the checks */
-#include "../test_util.h"                /* assert_rel */
+#include <math.h>                /* fabs */
+#include <stdio.h>               /* fopen, fprintf */
+#include <stdlib.h>              /* mkstemp, malloc */
+#include <string.h>              /* strstr, strcpy */
+#include <unistd.h>              /* unlink */
+#include "dem_core/dumbbell.h"   /* dumbbell_compliance */
+#include "firmware/controller.h" /* ctl_view */
+#include "host/lockstep/run.h"   /* run_* */
+#include "tests/analysis_ref.h"  /* the reference, the curves, the checks */
+#include "tests/test_util.h"     /* assert_rel */
 
 static run_t run;
 static char csv_path[64];

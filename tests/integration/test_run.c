@@ -3,17 +3,18 @@
  * Controller, plant and console run as `tensile run` runs them; the test watches
  * the plant's truth (what really happened to the crosshead and the specimen) and
  * compares it with what the firmware reported over the bus. */
-#include <stdarg.h> /* cmocka */
-#include <stddef.h> /* cmocka */
-#include <setjmp.h> /* cmocka */
+#include <stdarg.h>              /* cmocka */
+#include <stddef.h>              /* cmocka */
+#include <setjmp.h>              /* cmocka */
 #include <cmocka.h>
-#include <math.h>                        /* fabs */
-#include <stdlib.h>                      /* malloc */
-#include <string.h>                      /* strcpy */
-#include "../../dem_core/dumbbell.h"     /* dumbbell_compliance */
-#include "../../firmware/controller.h"   /* ctl_view */
-#include "../../host/run.h"              /* run_* */
-#include "../test_util.h"                /* assert_near, assert_rel */
+#include <math.h>                /* fabs */
+#include <stdlib.h>              /* malloc */
+#include <string.h>              /* strcpy */
+#include "dem_core/dumbbell.h"   /* dumbbell_compliance */
+#include "firmware/controller.h" /* ctl_view */
+#include "host/lockstep/run.h"   /* run_* */
+#include "tests/test_util.h"     /* assert_near, assert_rel */
+#include "proto/proto_text.h"    /* proto_*_name */
 
 static run_t run;
 

@@ -1,13 +1,13 @@
 /* fw_harness.c - the controller in lockstep with a tiny plant (see fw_harness.h). */
 #include "fw_harness.h"
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* will_return */
-#include <math.h>    /* floor, llround, sqrt, log, cos */
-#include "../../firmware/controller.h" /* ctl_init, ctl_tick, ctl_view */
-#include "../../firmware/proto.h"      /* encoders for the frames sent in */
-#include "hal_mock.h"                  /* hal_mock */
+#include <setjmp.h>              /* for cmocka.h */
+#include <stdarg.h>              /* for cmocka.h */
+#include <stddef.h>              /* for cmocka.h */
+#include <cmocka.h>              /* will_return */
+#include <math.h>                /* floor, llround, sqrt, log, cos */
+#include "firmware/controller.h" /* ctl_init, ctl_tick, ctl_view */
+#include "proto/proto.h"         /* encoders for the frames sent in */
+#include "hal_mock.h"            /* hal_mock */
 
 fw_plant_t fw_plant;
 hal_sample_t fw_feed;

@@ -18,7 +18,7 @@
 
 #include <stdbool.h>         /* bool */
 #include <stdint.h>          /* uint32_t */
-#include "../../hal/hal.h"   /* hal_sample_t, struct can_frame */
+#include "hal/hal.h"         /* hal_sample_t, struct can_frame */
 
 typedef struct {
     double pos_nm;           /* crosshead, true */

@@ -14,7 +14,7 @@
 
 #include <stdbool.h>            /* bool */
 #include <stdint.h>             /* uint32_t */
-#include "../../hal/hal.h"      /* hal_sample_t, struct can_frame */
+#include "hal/hal.h"            /* hal_sample_t, struct can_frame */
 
 #define HAL_MOCK_TX_LEN 8192 /* frames recorded; more are counted in tx_lost */
 #define HAL_MOCK_RX_LEN 256

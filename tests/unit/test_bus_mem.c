@@ -1,10 +1,10 @@
 /* test_bus_mem.c - the in-process bus keeps its documented delivery order. */
-#include <stdarg.h> /* cmocka */
-#include <stddef.h> /* cmocka */
-#include <setjmp.h> /* cmocka */
+#include <stdarg.h>      /* cmocka */
+#include <stddef.h>      /* cmocka */
+#include <setjmp.h>      /* cmocka */
 #include <cmocka.h>
-#include <string.h>             /* memset */
-#include "../../hal/can_mem.h"  /* the bus under test */
+#include <string.h>      /* memset */
+#include "hal/can_mem.h" /* the bus under test */
 
 static can_mem_bus_t bus;
 

@@ -1,13 +1,13 @@
 /* test_can_busload.c - the bus-load figures against a bit-level CAN encoder
  * written here (fields, CRC-15, real bit stuffing), and the machine's traffic
  * against the 50 % budget at 1 Mbit/s, decimating telemetry where needed. */
-#include <setjmp.h>              /* jmp_buf, for cmocka */
-#include <stdarg.h>              /* va_list, for cmocka */
-#include <stddef.h>              /* size_t, for cmocka */
-#include <stdint.h>              /* uint8_t, uint32_t */
-#include <cmocka.h>              /* the test framework */
-#include "../../firmware/params.h" /* param_table */
-#include "../../host/busload.h"  /* the unit under test */
+#include <setjmp.h>               /* jmp_buf, for cmocka */
+#include <stdarg.h>               /* va_list, for cmocka */
+#include <stddef.h>               /* size_t, for cmocka */
+#include <stdint.h>               /* uint8_t, uint32_t */
+#include <cmocka.h>               /* the test framework */
+#include "firmware/params.h"      /* param_table */
+#include "host/console/busload.h" /* the unit under test */
 
 /* ---- an independent model: the frame as bits on the wire -------------------- */
 typedef struct {

@@ -12,7 +12,7 @@
 #include <sys/socket.h>         /* socket */
 #include <unistd.h>             /* close */
 #include <cmocka.h>             /* the test framework */
-#include "../../hal/can_open.h" /* the unit under test */
+#include "hal/can_open.h"       /* the unit under test */
 
 static void test_parse_good_names(void **state)
 {

@@ -8,7 +8,7 @@
 #include <stdint.h>             /* int64_t */
 #include <stdlib.h>             /* qsort */
 #include <cmocka.h>             /* the test framework */
-#include "../../host/paced.h"   /* the unit under test */
+#include "host/common/paced.h"  /* the unit under test */
 
 static uint64_t lcg = 42;
 static uint32_t rnd(void)

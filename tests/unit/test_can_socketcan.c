@@ -4,20 +4,20 @@
  * On a host without CAN the vcan tests skip; tests/uml/test_socketcan_uml.sh
  * runs this binary in a User-Mode-Linux guest with TENSILE_VCAN=vcan0 set,
  * where a port that cannot be opened is a failure, not a skip. */
-#include <errno.h>              /* ENAMETOOLONG, ... */
-#include <setjmp.h>             /* jmp_buf, for cmocka */
-#include <stdarg.h>             /* va_list, for cmocka */
-#include <stddef.h>             /* size_t, for cmocka */
-#include <stdint.h>             /* uint32_t */
-#include <stdlib.h>             /* getenv, _exit */
-#include <string.h>             /* memset, memcmp */
-#include <sys/socket.h>         /* setsockopt, SO_RCVBUF */
-#include <sys/wait.h>           /* waitpid */
-#include <time.h>               /* clock_gettime */
-#include <unistd.h>             /* fork */
-#include <cmocka.h>             /* the test framework */
-#include <linux/can/error.h>    /* CAN_ERR_* */
-#include "../../hal/can_socketcan.h" /* the unit under test */
+#include <errno.h>             /* ENAMETOOLONG, ... */
+#include <setjmp.h>            /* jmp_buf, for cmocka */
+#include <stdarg.h>            /* va_list, for cmocka */
+#include <stddef.h>            /* size_t, for cmocka */
+#include <stdint.h>            /* uint32_t */
+#include <stdlib.h>            /* getenv, _exit */
+#include <string.h>            /* memset, memcmp */
+#include <sys/socket.h>        /* setsockopt, SO_RCVBUF */
+#include <sys/wait.h>          /* waitpid */
+#include <time.h>              /* clock_gettime */
+#include <unistd.h>            /* fork */
+#include <cmocka.h>            /* the test framework */
+#include <linux/can/error.h>   /* CAN_ERR_* */
+#include "hal/can_socketcan.h" /* the unit under test */
 
 /* ---- error frames (no socket needed) --------------------------------------- */
 static struct can_frame err_frame(uint32_t classes, uint8_t crtl, uint8_t tec, uint8_t rec)

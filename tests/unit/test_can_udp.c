@@ -24,7 +24,7 @@
 #include <sys/wait.h>           /* waitpid */
 #include <unistd.h>             /* fork, close */
 #include <cmocka.h>             /* the test framework */
-#include "../../hal/can_udp.h"  /* the unit under test */
+#include "hal/can_udp.h"        /* the unit under test */
 
 static bool in_private_netns;
 static msgpack_zone zone;

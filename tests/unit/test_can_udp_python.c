@@ -20,7 +20,7 @@
 #include <sys/wait.h>           /* waitpid */
 #include <unistd.h>             /* fork, execl */
 #include <cmocka.h>             /* the test framework */
-#include "../../hal/can_udp.h"  /* the unit under test */
+#include "hal/can_udp.h"        /* the unit under test */
 
 #define PEER "tests/interop/udp_peer.py"
 #define READY_ID 0x7F0U

@@ -4,17 +4,18 @@
  * every message and signal is checked against proto_messages[] field by field,
  * and values are carried both ways: codec-encoded frames decoded with the DBC's
  * layout, and DBC-laid-out frames decoded with the codec. */
-#include <stdarg.h>   /* cmocka */
-#include <stddef.h>   /* cmocka */
-#include <setjmp.h>   /* cmocka */
+#include <stdarg.h>           /* cmocka */
+#include <stddef.h>           /* cmocka */
+#include <setjmp.h>           /* cmocka */
 #include <cmocka.h>
-#include <stdint.h>   /* uint64_t */
-#include <stdio.h>    /* fopen, fgets, sscanf */
-#include <stdlib.h>   /* strtod, getenv */
-#include <string.h>   /* strcmp, strchr */
-#include <math.h>     /* llround, fabs */
-#include "../../firmware/proto.h" /* proto_messages, codec */
-#include "../test_util.h"          /* assert_near */
+#include <stdint.h>           /* uint64_t */
+#include <stdio.h>            /* fopen, fgets, sscanf */
+#include <stdlib.h>           /* strtod, getenv */
+#include <string.h>           /* strcmp, strchr */
+#include <math.h>             /* llround, fabs */
+#include "proto/proto.h"      /* proto_messages, codec */
+#include "proto/proto_text.h" /* the table's names, factors, units */
+#include "tests/test_util.h"  /* assert_near */
 
 #define MAX_MSG 32
 #define MAX_SIG 40
@@ -109,23 +110,28 @@ static void test_table_matches_dbc(void **state)
     assert_int_equal(dbc_count, (int)proto_message_count);
     for (uint32_t m = 0; m < proto_message_count; m++) {
         const proto_message_t *pm = &proto_messages[m];
+        const proto_message_text_t *pt = proto_message_text(pm);
         const dbc_message_t *dm = dbc_find(pm->id);
         assert_non_null(dm);
-        assert_string_equal(dm->name, pm->name);
+        assert_non_null(pt);
+        assert_string_equal(dm->name, pt->name);
         assert_int_equal(dm->dlc, pm->dlc);
-        assert_string_equal(dm->sender, pm->sender);
+        assert_string_equal(dm->sender, pt->sender);
         assert_int_equal(dm->signal_count, pm->signal_count);
         for (int i = 0; i < pm->signal_count; i++) {
             const proto_signal_t *ps = &pm->signals[i];
+            const proto_signal_text_t *pst = &pt->signals[i];
             const dbc_signal_t *ds = &dm->signals[i];
-            assert_string_equal(ds->name, ps->name);
+            assert_string_equal(ds->name, pst->name);
             assert_int_equal(ds->start, ps->start_bit);
             assert_int_equal(ds->length, ps->length);
             assert_int_equal(ds->is_signed, ps->is_signed);
             assert_int_equal(ds->mux, ps->mux);
-            assert_near(ds->factor, strtod(ps->factor, NULL), 1e-15);
+            /* the factor's text is the DBC's, and the number is that text's */
+            assert_near(ds->factor, strtod(pst->factor_text, NULL), 1e-15);
+            assert_true(pst->factor == strtod(pst->factor_text, NULL));
             assert_near(ds->offset, 0.0, 0.0);
-            assert_string_equal(ds->unit, ps->unit);
+            assert_string_equal(ds->unit, pst->unit);
             /* the DBC's range is the raw range times the factor */
             double raw_min = ps->is_signed ? -(double)(1ULL << (ps->length - 1)) : 0.0;
             double raw_max = ps->is_signed ? (double)((1ULL << (ps->length - 1)) - 1)
@@ -243,8 +249,8 @@ static void test_codec_to_dbc(void **state)
             if (m->signals[i].mux == r.index)
                 vs = &m->signals[i];
         assert_non_null(vs);
-        assert_string_equal(vs->name, proto_messages[proto_message_find(PROTO_ID_RESULT) - proto_messages]
-                                          .signals[3 + r.index].name);
+        assert_string_equal(vs->name,
+                            proto_signal_text(proto_message_find(PROTO_ID_RESULT), (uint8_t)(3 + r.index))->name);
         assert_near(dbc_decode(vs, &f), r.value * vs->factor, fabs(vs->factor) * 1e-6);
     }
 }

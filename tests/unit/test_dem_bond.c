@@ -1,12 +1,12 @@
 /* test_dem_bond.c - one bond pulled, sheared, bent and twisted: its force and
  * moment against the spring laws, its break at its strength, and what it leaves. */
-#include <setjmp.h> /* jmp_buf, for cmocka */
-#include <stdarg.h> /* va_list, for cmocka */
-#include <stddef.h> /* size_t, for cmocka */
-#include <stdint.h> /* int8_t */
-#include <cmocka.h> /* test runner and asserts */
-#include <math.h>   /* fabs, sqrt */
-#include "../../dem_core/dem.h" /* the unit under test */
+#include <setjmp.h>       /* jmp_buf, for cmocka */
+#include <stdarg.h>       /* va_list, for cmocka */
+#include <stddef.h>       /* size_t, for cmocka */
+#include <stdint.h>       /* int8_t */
+#include <cmocka.h>       /* test runner and asserts */
+#include <math.h>         /* fabs, sqrt */
+#include "dem_core/dem.h" /* the unit under test */
 
 #define PI 3.14159265358979323846
 

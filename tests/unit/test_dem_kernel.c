@@ -2,16 +2,16 @@
  * reference's bits, bonds breaking included, on any number of threads; a path
  * this processor cannot run is skipped (and counted so), never faked; and
  * TENSILE_SIMD refuses what it cannot do. */
-#include <setjmp.h> /* jmp_buf, for cmocka */
-#include <stdarg.h> /* va_list, for cmocka */
-#include <stddef.h> /* size_t, for cmocka */
-#include <stdint.h> /* uint64_t */
-#include <cmocka.h> /* test runner and asserts */
-#include <stdlib.h> /* setenv, unsetenv, getenv */
-#include <string.h> /* memcmp, strstr */
-#include "../../dem_core/dem.h"          /* dem_set_simd, dem_particle */
-#include "../../dem_core/dem_simd.h"     /* dem_simd_* */
-#include "../../dem_core/dem_specimen.h" /* the default specimen */
+#include <setjmp.h>                /* jmp_buf, for cmocka */
+#include <stdarg.h>                /* va_list, for cmocka */
+#include <stddef.h>                /* size_t, for cmocka */
+#include <stdint.h>                /* uint64_t */
+#include <cmocka.h>                /* test runner and asserts */
+#include <stdlib.h>                /* setenv, unsetenv, getenv */
+#include <string.h>                /* memcmp, strstr */
+#include "dem_core/dem.h"          /* dem_set_simd, dem_particle */
+#include "dem_core/dem_simd.h"     /* dem_simd_* */
+#include "dem_core/dem_specimen.h" /* the default specimen */
 
 /* The default specimen on a path and a thread count. */
 static dem_specimen_t *specimen(dem_simd_t path, int threads)

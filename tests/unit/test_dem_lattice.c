@@ -1,13 +1,13 @@
 /* test_dem_lattice.c - regular packings against their lattice formulas, energy
  * conservation without damping, and Newton's third law over a whole model. */
-#include <setjmp.h> /* jmp_buf, for cmocka */
-#include <stdarg.h> /* va_list, for cmocka */
-#include <stddef.h> /* size_t, for cmocka */
-#include <stdint.h> /* int8_t */
-#include <cmocka.h> /* test runner and asserts */
-#include <math.h>   /* fabs, sqrt */
-#include <stdlib.h> /* malloc, free */
-#include "../../dem_core/dem.h" /* the unit under test */
+#include <setjmp.h>       /* jmp_buf, for cmocka */
+#include <stdarg.h>       /* va_list, for cmocka */
+#include <stddef.h>       /* size_t, for cmocka */
+#include <stdint.h>       /* int8_t */
+#include <cmocka.h>       /* test runner and asserts */
+#include <math.h>         /* fabs, sqrt */
+#include <stdlib.h>       /* malloc, free */
+#include "dem_core/dem.h" /* the unit under test */
 
 #define R 0.5e-3
 

@@ -1,14 +1,14 @@
 /* test_dem_pack.c - the random packing of the dumb-bell: inside, overlap-free,
  * at the porosity asked for, reproducible from the seed, bad input refused. */
-#include <setjmp.h> /* jmp_buf, for cmocka */
-#include <stdarg.h> /* va_list, for cmocka */
-#include <stddef.h> /* size_t, for cmocka */
-#include <stdint.h> /* uint64_t */
-#include <cmocka.h> /* test runner and asserts */
-#include <math.h>   /* sqrt, fabs */
-#include <string.h> /* strstr, memcmp */
-#include "../../dem_core/dem_pack.h" /* the unit under test */
-#include "../../dem_core/dumbbell.h" /* dumbbell_default, dumbbell_width_at */
+#include <setjmp.h>            /* jmp_buf, for cmocka */
+#include <stdarg.h>            /* va_list, for cmocka */
+#include <stddef.h>            /* size_t, for cmocka */
+#include <stdint.h>            /* uint64_t */
+#include <cmocka.h>            /* test runner and asserts */
+#include <math.h>              /* sqrt, fabs */
+#include <string.h>            /* strstr, memcmp */
+#include "dem_core/dem_pack.h" /* the unit under test */
+#include "dem_core/dumbbell.h" /* dumbbell_default, dumbbell_width_at */
 
 #define PI 3.14159265358979323846
 

@@ -1,16 +1,16 @@
 /* test_dem_specimen.c - the DEM dumb-bell pulled at 5 mm/min: the paper's model 1
  * peak, the curve's shape, the fracture plane, quasi-static loading (halving the
  * mass scaling keeps the peak), the calibrated default, grips, bad input. */
-#include <setjmp.h> /* jmp_buf, for cmocka */
-#include <stdarg.h> /* va_list, for cmocka */
-#include <stddef.h> /* size_t, for cmocka */
-#include <stdint.h> /* uint64_t */
-#include <cmocka.h> /* test runner and asserts */
-#include <math.h>   /* fabs, sqrt */
-#include <string.h> /* strstr */
-#include "../../dem_core/dem.h"          /* dem_particle, DEM_FREE */
-#include "../../dem_core/dem_specimen.h" /* the unit under test */
-#include "../../dem_core/dumbbell.h"     /* dumbbell_default, dumbbell_compliance */
+#include <setjmp.h>                /* jmp_buf, for cmocka */
+#include <stdarg.h>                /* va_list, for cmocka */
+#include <stddef.h>                /* size_t, for cmocka */
+#include <stdint.h>                /* uint64_t */
+#include <cmocka.h>                /* test runner and asserts */
+#include <math.h>                  /* fabs, sqrt */
+#include <string.h>                /* strstr */
+#include "dem_core/dem.h"          /* dem_particle, DEM_FREE */
+#include "dem_core/dem_specimen.h" /* the unit under test */
+#include "dem_core/dumbbell.h"     /* dumbbell_default, dumbbell_compliance */
 
 #define SPEED_M_PER_S (5e-3 / 60.0) /* the paper's 5 mm/min */
 #define TICK_S 1e-3

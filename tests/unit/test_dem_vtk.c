@@ -1,16 +1,16 @@
 /* test_dem_vtk.c - the legacy VTK snapshots: well-formed, every particle and
  * bond in them, values as the model has them, broken bonds marked. */
-#include <setjmp.h> /* jmp_buf, for cmocka */
-#include <stdarg.h> /* va_list, for cmocka */
-#include <stddef.h> /* size_t, for cmocka */
-#include <stdint.h> /* int8_t */
-#include <cmocka.h> /* test runner and asserts */
-#include <math.h>   /* fabs */
-#include <stdio.h>  /* tmpfile, fgets, sscanf */
-#include <stdlib.h> /* atoi, atof */
-#include <string.h> /* strlen, strncmp */
-#include "../../dem_core/dem.h"     /* the model */
-#include "../../dem_core/dem_vtk.h" /* the unit under test */
+#include <setjmp.h>           /* jmp_buf, for cmocka */
+#include <stdarg.h>           /* va_list, for cmocka */
+#include <stddef.h>           /* size_t, for cmocka */
+#include <stdint.h>           /* int8_t */
+#include <cmocka.h>           /* test runner and asserts */
+#include <math.h>             /* fabs */
+#include <stdio.h>            /* tmpfile, fgets, sscanf */
+#include <stdlib.h>           /* atoi, atof */
+#include <string.h>           /* strlen, strncmp */
+#include "dem_core/dem.h"     /* the model */
+#include "dem_core/dem_vtk.h" /* the unit under test */
 
 #define R 0.5e-3
 

@@ -1,11 +1,11 @@
 /* test_fw_acquire.c - calibration, position, tare, filter, extension against double references. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <math.h>    /* fabs, floor, sqrt, log, cos */
-#include <stdint.h>  /* int32_t */
-#include "../../firmware/acquire.h" /* under test */
+#include <setjmp.h>           /* for cmocka.h */
+#include <stdarg.h>           /* for cmocka.h */
+#include <stddef.h>           /* for cmocka.h */
+#include <cmocka.h>           /* the test framework */
+#include <math.h>             /* fabs, floor, sqrt, log, cos */
+#include <stdint.h>           /* int32_t */
+#include "firmware/acquire.h" /* under test */
 
 /* params.def defaults: 10 kN at 4 294 967 counts, 5 mm lead, 2^20 counts/rev */
 static const acq_cfg_t defaults = {

@@ -1,12 +1,12 @@
 /* test_fw_analysis.c - peak, strength, break point and quality bits against double references. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <math.h>    /* fabs, round */
-#include <stdint.h>  /* int32_t */
-#include <stdlib.h>  /* abs */
-#include "../../firmware/analysis.h" /* under test */
+#include <setjmp.h>            /* for cmocka.h */
+#include <stdarg.h>            /* for cmocka.h */
+#include <stddef.h>            /* for cmocka.h */
+#include <cmocka.h>            /* the test framework */
+#include <math.h>              /* fabs, round */
+#include <stdint.h>            /* int32_t */
+#include <stdlib.h>            /* abs */
+#include "firmware/analysis.h" /* under test */
 
 /* the paper's specimen: 5 x 2 mm neck, 50 mm between the grips, 10 kN cell;
  * the default test method (params.def), no frame compliance */

@@ -10,22 +10,22 @@
  * accuracy). Further: the 128-bit helpers against __int128, the record's
  * bound over a ten-minute test, too few points, noise that must not make a
  * yield, and the method parameters refused. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <math.h>    /* fabs, llround */
-#include <stdint.h>  /* int32_t, int64_t */
-#include <stdlib.h>  /* malloc, free */
-#include "../../firmware/analysis.h"   /* under test */
-#include "../../firmware/controller.h" /* ctl_view: START refused */
-#include "../../firmware/params.h"     /* PARAM_* object indices */
-#include "../../firmware/sdo.h"        /* sdo_handle: range aborts */
-#include "../../firmware/sequence.h"   /* SEQ_REFUSED_METHOD */
-#include "../mocks/fw_harness.h"       /* fw_boot, fw_send_sdo */
-#include "../mocks/hal_mock.h"         /* hal_mock_tx_nth */
-#include "../analysis_ref.h"            /* the reference, the curves, the checks */
-#include "../test_util.h"              /* assert_near, assert_rel */
+#include <setjmp.h>                 /* for cmocka.h */
+#include <stdarg.h>                 /* for cmocka.h */
+#include <stddef.h>                 /* for cmocka.h */
+#include <cmocka.h>                 /* the test framework */
+#include <math.h>                   /* fabs, llround */
+#include <stdint.h>                 /* int32_t, int64_t */
+#include <stdlib.h>                 /* malloc, free */
+#include "firmware/analysis.h"      /* under test */
+#include "firmware/controller.h"    /* ctl_view: START refused */
+#include "firmware/params.h"        /* PARAM_* object indices */
+#include "firmware/sdo.h"           /* sdo_handle: range aborts */
+#include "firmware/sequence.h"      /* SEQ_REFUSED_METHOD */
+#include "tests/mocks/fw_harness.h" /* fw_boot, fw_send_sdo */
+#include "tests/mocks/hal_mock.h"   /* hal_mock_tx_nth */
+#include "tests/analysis_ref.h"     /* the reference, the curves, the checks */
+#include "tests/test_util.h"        /* assert_near, assert_rel */
 
 static analysis_cfg_t method(void)
 {

@@ -1,13 +1,13 @@
 /* test_fw_controller.c - the tick as a whole: bad frames dropped, one drive write per tick, the view. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <stdint.h>  /* uint32_t */
-#include "../../firmware/controller.h" /* under test */
-#include "../../firmware/proto.h"      /* codec */
-#include "../mocks/fw_harness.h"       /* the controller on the mocked HAL */
-#include "../mocks/hal_mock.h"         /* hal_mock */
+#include <setjmp.h>                 /* for cmocka.h */
+#include <stdarg.h>                 /* for cmocka.h */
+#include <stddef.h>                 /* for cmocka.h */
+#include <cmocka.h>                 /* the test framework */
+#include <stdint.h>                 /* uint32_t */
+#include "firmware/controller.h"    /* under test */
+#include "proto/proto.h"            /* codec */
+#include "tests/mocks/fw_harness.h" /* the controller on the mocked HAL */
+#include "tests/mocks/hal_mock.h"   /* hal_mock */
 
 #define EMCY_ID PROTO_ID_EMCY(PROTO_NODE_CONTROLLER)
 

@@ -1,11 +1,11 @@
 /* test_fw_fixed.c - saturating arithmetic and rounding division against double references. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <math.h>    /* round, the reference rounding (halves away from zero) */
-#include <stdint.h>  /* INT32_MAX, ... */
-#include "../../firmware/fixed.h" /* under test */
+#include <setjmp.h>         /* for cmocka.h */
+#include <stdarg.h>         /* for cmocka.h */
+#include <stddef.h>         /* for cmocka.h */
+#include <cmocka.h>         /* the test framework */
+#include <math.h>           /* round, the reference rounding (halves away from zero) */
+#include <stdint.h>         /* INT32_MAX, ... */
+#include "firmware/fixed.h" /* under test */
 
 /* The reference: the exact result in double, clipped to int32. */
 static int32_t ref_sat(double x)

@@ -1,11 +1,11 @@
 /* test_fw_motion.c - exact-rate reference, position loop, jog, return and stop. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <math.h>    /* floor, exp, fabs: the reference plant */
-#include <stdint.h>  /* int64_t */
-#include "../../firmware/motion.h" /* under test */
+#include <setjmp.h>          /* for cmocka.h */
+#include <stdarg.h>          /* for cmocka.h */
+#include <stddef.h>          /* for cmocka.h */
+#include <cmocka.h>          /* the test framework */
+#include <math.h>            /* floor, exp, fabs: the reference plant */
+#include <stdint.h>          /* int64_t */
+#include "firmware/motion.h" /* under test */
 
 #define NM_PER_COUNT (5000000.0 / 1048576.0) /* default leadscrew and encoder */
 

@@ -1,15 +1,15 @@
 /* test_fw_nmt.c - NMT slave and heartbeat: the module, then through the controller. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <stdint.h>  /* uint32_t */
-#include "../../firmware/controller.h" /* ctl_view */
-#include "../../firmware/nmt.h"        /* under test */
-#include "../../firmware/params.h"     /* param_get */
-#include "../../firmware/proto.h"      /* PROTO_NMT_*, PROTO_HB_* */
-#include "../mocks/fw_harness.h"       /* the controller on the mocked HAL */
-#include "../mocks/hal_mock.h"         /* hal_mock */
+#include <setjmp.h>                 /* for cmocka.h */
+#include <stdarg.h>                 /* for cmocka.h */
+#include <stddef.h>                 /* for cmocka.h */
+#include <cmocka.h>                 /* the test framework */
+#include <stdint.h>                 /* uint32_t */
+#include "firmware/controller.h"    /* ctl_view */
+#include "firmware/nmt.h"           /* under test */
+#include "firmware/params.h"        /* param_get */
+#include "proto/proto.h"            /* PROTO_NMT_*, PROTO_HB_* */
+#include "tests/mocks/fw_harness.h" /* the controller on the mocked HAL */
+#include "tests/mocks/hal_mock.h"   /* hal_mock */
 
 #define HB_ID PROTO_ID_HEARTBEAT(PROTO_NODE_CONTROLLER)
 

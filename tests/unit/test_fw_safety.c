@@ -1,15 +1,15 @@
 /* test_fw_safety.c - every fault: its own EMCY, motor off within 2 ticks, FAULT until cleared. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <stdint.h>  /* int32_t */
-#include "../../firmware/controller.h" /* ctl_view */
-#include "../../firmware/params.h"     /* param_get, PARAM_* */
-#include "../../firmware/proto.h"      /* PROTO_* */
-#include "../../firmware/safety.h"     /* the module, by itself */
-#include "../mocks/fw_harness.h"       /* fw_boot, fw_step, fw_plant */
-#include "../mocks/hal_mock.h"         /* hal_mock */
+#include <setjmp.h>                 /* for cmocka.h */
+#include <stdarg.h>                 /* for cmocka.h */
+#include <stddef.h>                 /* for cmocka.h */
+#include <cmocka.h>                 /* the test framework */
+#include <stdint.h>                 /* int32_t */
+#include "firmware/controller.h"    /* ctl_view */
+#include "firmware/params.h"        /* param_get, PARAM_* */
+#include "proto/proto.h"            /* PROTO_* */
+#include "firmware/safety.h"        /* the module, by itself */
+#include "tests/mocks/fw_harness.h" /* fw_boot, fw_step, fw_plant */
+#include "tests/mocks/hal_mock.h"   /* hal_mock */
 
 #define EMCY_ID PROTO_ID_EMCY(PROTO_NODE_CONTROLLER)
 

@@ -1,16 +1,16 @@
 /* test_fw_sdo.c - the expedited SDO server: uploads, downloads, and aborts that change nothing. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <stdint.h>  /* int32_t */
-#include <string.h>  /* memcmp */
-#include "../../firmware/controller.h" /* ctl_view */
-#include "../../firmware/params.h"     /* the table */
-#include "../../firmware/proto.h"      /* PROTO_SDO_*, codec */
-#include "../../firmware/sdo.h"        /* under test */
-#include "../mocks/fw_harness.h"       /* the controller on the mocked HAL */
-#include "../mocks/hal_mock.h"         /* hal_mock */
+#include <setjmp.h>                 /* for cmocka.h */
+#include <stdarg.h>                 /* for cmocka.h */
+#include <stddef.h>                 /* for cmocka.h */
+#include <cmocka.h>                 /* the test framework */
+#include <stdint.h>                 /* int32_t */
+#include <string.h>                 /* memcmp */
+#include "firmware/controller.h"    /* ctl_view */
+#include "firmware/params.h"        /* the table */
+#include "proto/proto.h"            /* PROTO_SDO_*, codec */
+#include "firmware/sdo.h"           /* under test */
+#include "tests/mocks/fw_harness.h" /* the controller on the mocked HAL */
+#include "tests/mocks/hal_mock.h"   /* hal_mock */
 
 #define RX PROTO_ID_SDO_RX(PROTO_NODE_CONTROLLER)
 #define TX PROTO_ID_SDO_TX(PROTO_NODE_CONTROLLER)

@@ -1,18 +1,18 @@
 /* test_fw_sequence.c - the test sequence: command matrix alone, then a whole test on a scripted plant. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <math.h>    /* fabs */
-#include <stdint.h>  /* int32_t */
-#include "../../firmware/controller.h" /* ctl_view */
-#include "../../firmware/motion.h"     /* MOTION_SETTLE_NM */
-#include "../../firmware/params.h"     /* param_get */
-#include "../../firmware/proto.h"      /* PROTO_* */
-#include "../../firmware/safety.h"     /* SAFETY_LIMIT_* */
-#include "../../firmware/sequence.h"   /* the module, by itself */
-#include "../mocks/fw_harness.h"       /* fw_boot, fw_step, fw_plant */
-#include "../mocks/hal_mock.h"         /* hal_mock */
+#include <setjmp.h>                 /* for cmocka.h */
+#include <stdarg.h>                 /* for cmocka.h */
+#include <stddef.h>                 /* for cmocka.h */
+#include <cmocka.h>                 /* the test framework */
+#include <math.h>                   /* fabs */
+#include <stdint.h>                 /* int32_t */
+#include "firmware/controller.h"    /* ctl_view */
+#include "firmware/motion.h"        /* MOTION_SETTLE_NM */
+#include "firmware/params.h"        /* param_get */
+#include "proto/proto.h"            /* PROTO_* */
+#include "firmware/safety.h"        /* SAFETY_LIMIT_* */
+#include "firmware/sequence.h"      /* the module, by itself */
+#include "tests/mocks/fw_harness.h" /* fw_boot, fw_step, fw_plant */
+#include "tests/mocks/hal_mock.h"   /* hal_mock */
 
 static const seq_cfg_t cfg = {
     .preload_mN = 100, .break_activation_mN = 1000, .break_threshold_pct = 50, .break_sharp_pct = 5,

@@ -1,14 +1,14 @@
 /* test_fw_telemetry.c - SYNC counter, telemetry samples, STATUS and result set; their order on the bus. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <stdint.h>  /* uint32_t */
-#include "../../firmware/controller.h" /* ctl_view */
-#include "../../firmware/proto.h"      /* codec */
-#include "../../firmware/telemetry.h"  /* under test */
-#include "../mocks/fw_harness.h"       /* the controller on the mocked HAL */
-#include "../mocks/hal_mock.h"         /* hal_mock */
+#include <setjmp.h>                 /* for cmocka.h */
+#include <stdarg.h>                 /* for cmocka.h */
+#include <stddef.h>                 /* for cmocka.h */
+#include <cmocka.h>                 /* the test framework */
+#include <stdint.h>                 /* uint32_t */
+#include "firmware/controller.h"    /* ctl_view */
+#include "proto/proto.h"            /* codec */
+#include "firmware/telemetry.h"     /* under test */
+#include "tests/mocks/fw_harness.h" /* the controller on the mocked HAL */
+#include "tests/mocks/hal_mock.h"   /* hal_mock */
 
 static void test_sync_counter_runs_1_to_240(void **state)
 {

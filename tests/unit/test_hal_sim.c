@@ -1,15 +1,15 @@
 /* test_hal_sim.c - the HAL over CAN: sample, heartbeat, FIFO, drive command; the controller on it in lockstep. */
-#include <setjmp.h>  /* for cmocka.h */
-#include <stdarg.h>  /* for cmocka.h */
-#include <stddef.h>  /* for cmocka.h */
-#include <cmocka.h>  /* the test framework */
-#include <math.h>    /* floor, exp, fabs */
-#include <stdint.h>  /* int32_t */
-#include "../../firmware/controller.h" /* ctl_init, ctl_tick, ctl_view */
-#include "../../firmware/proto.h"      /* codec */
-#include "../../hal/can_mem.h"         /* the in-process bus */
-#include "../../hal/hal.h"             /* the interface under test */
-#include "../../hal/hal_sim.h"         /* its CAN implementation */
+#include <setjmp.h>              /* for cmocka.h */
+#include <stdarg.h>              /* for cmocka.h */
+#include <stddef.h>              /* for cmocka.h */
+#include <cmocka.h>              /* the test framework */
+#include <math.h>                /* floor, exp, fabs */
+#include <stdint.h>              /* int32_t */
+#include "firmware/controller.h" /* ctl_init, ctl_tick, ctl_view */
+#include "proto/proto.h"         /* codec */
+#include "hal/can_mem.h"         /* the in-process bus */
+#include "hal/hal.h"             /* the interface under test */
+#include "hal/hal_sim.h"         /* its CAN implementation */
 
 static can_mem_bus_t bus;
 static can_port_t *fw, *plant;

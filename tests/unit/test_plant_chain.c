@@ -1,14 +1,14 @@
 /* test_plant_chain.c - frame, grips and specimen in series against the analytic solution. */
-#include <setjmp.h>   /* jmp_buf, for cmocka */
-#include <stdarg.h>   /* va_list, for cmocka */
-#include <stddef.h>   /* size_t, for cmocka */
-#include <stdint.h>   /* int32_t */
-#include <cmocka.h>   /* test runner and asserts */
-#include <math.h>     /* exp, expm1, fabs, pow */
-#include "../../dem_core/dumbbell.h"     /* dumbbell_default, dumbbell_compliance */
-#include "../../host/plant.h"            /* plant_t, the chain through the machine */
-#include "../../host/plant_chain.h"      /* the unit under test */
-#include "../../host/specimen_elastic.h" /* the specimen of the end-to-end tests */
+#include <setjmp.h>                         /* jmp_buf, for cmocka */
+#include <stdarg.h>                         /* va_list, for cmocka */
+#include <stddef.h>                         /* size_t, for cmocka */
+#include <stdint.h>                         /* int32_t */
+#include <cmocka.h>                         /* test runner and asserts */
+#include <math.h>                           /* exp, expm1, fabs, pow */
+#include "dem_core/dumbbell.h"              /* dumbbell_default, dumbbell_compliance */
+#include "host/plant/plant.h"               /* plant_t, the chain through the machine */
+#include "host/plant/plant_chain.h"         /* the unit under test */
+#include "host/specimen/specimen_elastic.h" /* the specimen of the end-to-end tests */
 
 #define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
 static void assert_close_(double a, double b, double tol, const char *what, const char *file,

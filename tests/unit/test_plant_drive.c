@@ -1,12 +1,12 @@
 /* test_plant_drive.c - servo drive, leadscrew and encoder against their closed forms. */
-#include <setjmp.h>   /* jmp_buf, for cmocka */
-#include <stdarg.h>   /* va_list, for cmocka */
-#include <stddef.h>   /* size_t, for cmocka */
-#include <stdint.h>   /* int32_t */
-#include <cmocka.h>   /* test runner and asserts */
-#include <math.h>     /* exp, fabs, nextafter */
-#include "../../host/plant_drive.h" /* the unit under test */
-#include "../../host/rng.h"         /* random positions */
+#include <setjmp.h>                 /* jmp_buf, for cmocka */
+#include <stdarg.h>                 /* va_list, for cmocka */
+#include <stddef.h>                 /* size_t, for cmocka */
+#include <stdint.h>                 /* int32_t */
+#include <cmocka.h>                 /* test runner and asserts */
+#include <math.h>                   /* exp, fabs, nextafter */
+#include "host/plant/plant_drive.h" /* the unit under test */
+#include "host/common/rng.h"        /* random positions */
 
 #define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
 static void assert_close_(double a, double b, double tol, const char *what, const char *file,

@@ -1,12 +1,12 @@
 /* test_plant_loadcell.c - load cell and ADC: counts against the formula, rails, noise statistics. */
-#include <setjmp.h>   /* jmp_buf, for cmocka */
-#include <stdarg.h>   /* va_list, for cmocka */
-#include <stddef.h>   /* size_t, for cmocka */
-#include <stdint.h>   /* int32_t */
-#include <cmocka.h>   /* test runner and asserts */
-#include <math.h>     /* ceil, erf, fabs, floor, llroundl, sqrt, NAN */
-#include "../../firmware/params.h"     /* the controller's calibration defaults */
-#include "../../host/plant_loadcell.h" /* the unit under test */
+#include <setjmp.h>                    /* jmp_buf, for cmocka */
+#include <stdarg.h>                    /* va_list, for cmocka */
+#include <stddef.h>                    /* size_t, for cmocka */
+#include <stdint.h>                    /* int32_t */
+#include <cmocka.h>                    /* test runner and asserts */
+#include <math.h>                      /* ceil, erf, fabs, floor, llroundl, sqrt, NAN */
+#include "firmware/params.h"           /* the controller's calibration defaults */
+#include "host/plant/plant_loadcell.h" /* the unit under test */
 
 #define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
 static void assert_close_(double a, double b, double tol, const char *what, const char *file,

@@ -1,15 +1,15 @@
 /* test_plant_machine.c - the whole plant: configuration, sensors, switches, fault injection, determinism. */
-#include <setjmp.h>   /* jmp_buf, for cmocka */
-#include <stdarg.h>   /* va_list, for cmocka */
-#include <stddef.h>   /* size_t, for cmocka */
-#include <stdint.h>   /* int32_t */
-#include <cmocka.h>   /* test runner and asserts */
-#include <math.h>     /* fabs, llround */
-#include <string.h>   /* strstr */
-#include "../../dem_core/dumbbell.h"     /* dumbbell_default */
-#include "../../hal/hal.h"               /* HAL_IN_* */
-#include "../../host/plant.h"            /* the unit under test */
-#include "../../host/specimen_elastic.h" /* a specimen to load */
+#include <setjmp.h>                         /* jmp_buf, for cmocka */
+#include <stdarg.h>                         /* va_list, for cmocka */
+#include <stddef.h>                         /* size_t, for cmocka */
+#include <stdint.h>                         /* int32_t */
+#include <cmocka.h>                         /* test runner and asserts */
+#include <math.h>                           /* fabs, llround */
+#include <string.h>                         /* strstr */
+#include "dem_core/dumbbell.h"              /* dumbbell_default */
+#include "hal/hal.h"                        /* HAL_IN_* */
+#include "host/plant/plant.h"               /* the unit under test */
+#include "host/specimen/specimen_elastic.h" /* a specimen to load */
 
 #define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
 static void assert_close_(double a, double b, double tol, const char *what, const char *file,

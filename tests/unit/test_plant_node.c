@@ -1,15 +1,15 @@
 /* test_plant_node.c - the plant's CAN node over the in-process bus, a second port playing the controller. */
-#include <setjmp.h>   /* jmp_buf, for cmocka */
-#include <stdarg.h>   /* va_list, for cmocka */
-#include <stddef.h>   /* size_t, for cmocka */
-#include <stdint.h>   /* int32_t, uint8_t */
-#include <cmocka.h>   /* test runner and asserts */
-#include <math.h>     /* exp, fabs */
-#include <string.h>   /* memset, strstr */
-#include "../../firmware/proto.h"  /* the codec, to speak to the node */
-#include "../../hal/can_mem.h"     /* the in-process bus */
-#include "../../hal/hal.h"         /* HAL_IN_* */
-#include "../../host/plant_node.h" /* the unit under test */
+#include <setjmp.h>                /* jmp_buf, for cmocka */
+#include <stdarg.h>                /* va_list, for cmocka */
+#include <stddef.h>                /* size_t, for cmocka */
+#include <stdint.h>                /* int32_t, uint8_t */
+#include <cmocka.h>                /* test runner and asserts */
+#include <math.h>                  /* exp, fabs */
+#include <string.h>                /* memset, strstr */
+#include "proto/proto.h"           /* the codec, to speak to the node */
+#include "hal/can_mem.h"           /* the in-process bus */
+#include "hal/hal.h"               /* HAL_IN_* */
+#include "host/plant/plant_node.h" /* the unit under test */
 
 #define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
 static void assert_close_(double a, double b, double tol, const char *what, const char *file,

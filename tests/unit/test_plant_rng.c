@@ -1,11 +1,11 @@
 /* test_plant_rng.c - the plant's random numbers: reference sequence, distributions, the libm-free log. */
-#include <setjmp.h>   /* jmp_buf, for cmocka */
-#include <stdarg.h>   /* va_list, for cmocka */
-#include <stddef.h>   /* size_t, for cmocka */
-#include <stdint.h>   /* uint64_t */
-#include <cmocka.h>   /* test runner and asserts */
-#include <math.h>     /* exp, fabs, log, nextafter, sqrt */
-#include "../../host/rng.h" /* the unit under test */
+#include <setjmp.h>          /* jmp_buf, for cmocka */
+#include <stdarg.h>          /* va_list, for cmocka */
+#include <stddef.h>          /* size_t, for cmocka */
+#include <stdint.h>          /* uint64_t */
+#include <cmocka.h>          /* test runner and asserts */
+#include <math.h>            /* exp, fabs, log, nextafter, sqrt */
+#include "host/common/rng.h" /* the unit under test */
 
 #define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
 static void assert_close_(double a, double b, double tol, const char *what, const char *file,

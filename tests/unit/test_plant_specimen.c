@@ -1,13 +1,13 @@
 /* test_plant_specimen.c - the elastic-brittle dumb-bell: stiffness, break at strength, refusals. */
-#include <setjmp.h>   /* jmp_buf, for cmocka */
-#include <stdarg.h>   /* va_list, for cmocka */
-#include <stddef.h>   /* size_t, for cmocka */
-#include <stdint.h>   /* for cmocka */
-#include <cmocka.h>   /* test runner and asserts */
-#include <math.h>     /* fabs, nextafter, INFINITY, NAN */
-#include <string.h>   /* strstr, strcmp */
-#include "../../dem_core/dumbbell.h"     /* geometry and compliance */
-#include "../../host/specimen_elastic.h" /* the unit under test */
+#include <setjmp.h>                         /* jmp_buf, for cmocka */
+#include <stdarg.h>                         /* va_list, for cmocka */
+#include <stddef.h>                         /* size_t, for cmocka */
+#include <stdint.h>                         /* for cmocka */
+#include <cmocka.h>                         /* test runner and asserts */
+#include <math.h>                           /* fabs, nextafter, INFINITY, NAN */
+#include <string.h>                         /* strstr, strcmp */
+#include "dem_core/dumbbell.h"              /* geometry and compliance */
+#include "host/specimen/specimen_elastic.h" /* the unit under test */
 
 #define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
 static void assert_close_(double a, double b, double tol, const char *what, const char *file,

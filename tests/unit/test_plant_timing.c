@@ -2,14 +2,14 @@
  * is read): steps on time, a long step that leaves SYNCs queued and answers
  * late, the arrival estimate of a queued SYNC, stepped mode; the probe's
  * verdicts at their thresholds; and a real probe of an elastic plant. */
-#include <setjmp.h>                  /* jmp_buf, for cmocka */
-#include <stdarg.h>                  /* va_list, for cmocka */
-#include <stddef.h>                  /* size_t, for cmocka */
-#include <stdint.h>                  /* int64_t */
-#include <cmocka.h>                  /* the test framework */
-#include "../../host/plant_timing.h" /* the unit under test */
-#include "../../host/settings.h"     /* settings_defaults */
-#include "../../host/specimen_factory.h" /* specimen_create */
+#include <setjmp.h>                         /* jmp_buf, for cmocka */
+#include <stdarg.h>                         /* va_list, for cmocka */
+#include <stddef.h>                         /* size_t, for cmocka */
+#include <stdint.h>                         /* int64_t */
+#include <cmocka.h>                         /* the test framework */
+#include "host/plant/plant_timing.h"        /* the unit under test */
+#include "host/common/settings.h"           /* settings_defaults */
+#include "host/specimen/specimen_factory.h" /* specimen_create */
 
 #define US 1000LL
 #define MS 1000000LL

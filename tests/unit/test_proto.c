@@ -1,10 +1,11 @@
 /* test_proto.c - codec round trips and the decoders' refusal of bad frames. */
-#include <stdarg.h> /* cmocka */
-#include <stddef.h> /* cmocka */
-#include <setjmp.h> /* cmocka */
+#include <stdarg.h>           /* cmocka */
+#include <stddef.h>           /* cmocka */
+#include <setjmp.h>           /* cmocka */
 #include <cmocka.h>
-#include <string.h>               /* memset */
-#include "../../firmware/proto.h" /* codec */
+#include <string.h>           /* memset */
+#include "proto/proto.h"      /* codec */
+#include "proto/proto_text.h" /* proto_*_name */
 
 static uint32_t lcg = 12345;
 static uint32_t rnd(void)

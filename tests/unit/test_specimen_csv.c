@@ -1,15 +1,15 @@
 /* test_specimen_csv.c - the CSV curve reader (libcsv) and the replaying specimen. */
-#include <stdarg.h> /* cmocka */
-#include <stddef.h> /* cmocka */
-#include <setjmp.h> /* cmocka */
+#include <stdarg.h>                     /* cmocka */
+#include <stddef.h>                     /* cmocka */
+#include <setjmp.h>                     /* cmocka */
 #include <cmocka.h>
-#include <stdio.h>                    /* fopen */
-#include <stdlib.h>                   /* mkstemp */
-#include <string.h>                   /* strstr */
-#include <unistd.h>                   /* unlink */
-#include "../../host/csv_curve.h"     /* csv_curve_load */
-#include "../../host/specimen_csv.h"  /* specimen_csv_create */
-#include "../test_util.h"             /* assert_near */
+#include <stdio.h>                      /* fopen */
+#include <stdlib.h>                     /* mkstemp */
+#include <string.h>                     /* strstr */
+#include <unistd.h>                     /* unlink */
+#include "host/specimen/csv_curve.h"    /* csv_curve_load */
+#include "host/specimen/specimen_csv.h" /* specimen_csv_create */
+#include "tests/test_util.h"            /* assert_near */
 
 static char path[64];
 

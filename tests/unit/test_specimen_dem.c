@@ -1,20 +1,20 @@
-/* test_specimen_dem.c - the DEM specimen behind host/specimen.h: presets and keys,
+/* test_specimen_dem.c - the DEM specimen behind host/specimen/specimen.h: presets and keys,
  * the step/stiffness/broken contract, VTK snapshots, bad keys refused. */
-#include <setjmp.h>   /* jmp_buf, for cmocka */
-#include <stdarg.h>   /* va_list, for cmocka */
-#include <stddef.h>   /* size_t, for cmocka */
-#include <stdint.h>   /* uint64_t */
-#include <cmocka.h>   /* test runner and asserts */
-#include <math.h>     /* fabs */
-#include <stdio.h>    /* snprintf, fopen */
-#include <stdlib.h>   /* mkdtemp, system */
-#include <string.h>   /* strstr */
-#include <sys/stat.h> /* stat */
-#include "../../dem_core/dumbbell.h"      /* dumbbell_default */
-#include "../../host/hparams.h"           /* hparams_t, hparam_table */
-#include "../../host/plant_chain.h"       /* plant_chain_solve: the plant's series solve */
-#include "../../host/specimen_dem.h"      /* the unit under test */
-#include "../../host/specimen_elastic.h"  /* a specimen that is not DEM */
+#include <setjmp.h>                         /* jmp_buf, for cmocka */
+#include <stdarg.h>                         /* va_list, for cmocka */
+#include <stddef.h>                         /* size_t, for cmocka */
+#include <stdint.h>                         /* uint64_t */
+#include <cmocka.h>                         /* test runner and asserts */
+#include <math.h>                           /* fabs */
+#include <stdio.h>                          /* snprintf, fopen */
+#include <stdlib.h>                         /* mkdtemp, system */
+#include <string.h>                         /* strstr */
+#include <sys/stat.h>                       /* stat */
+#include "dem_core/dumbbell.h"              /* dumbbell_default */
+#include "host/common/hparams.h"            /* hparams_t, hparam_table */
+#include "host/plant/plant_chain.h"         /* plant_chain_solve: the plant's series solve */
+#include "host/specimen/specimen_dem.h"     /* the unit under test */
+#include "host/specimen/specimen_elastic.h" /* a specimen that is not DEM */
 
 static hparams_t defaults(void)
 {

@@ -1,0 +1,21 @@
+/* cli.h - the `tensile` subcommands and their exit codes (host/cli/main.c's table). */
+#ifndef CLI_H
+#define CLI_H
+
+#define CLI_VERSION "0.1.0"
+
+enum {
+    CLI_EXIT_OK = 0,
+    CLI_EXIT_TEST_FAILED = 1, /* the test ran but did not complete */
+    CLI_EXIT_USAGE = 2,       /* bad option, key or value; nothing written */
+    CLI_EXIT_IO = 3,          /* an output could not be written */
+};
+
+int cli_run(int argc, char **argv);
+int cli_params(int argc, char **argv);
+/* host/cli/cli_nodes.c: each node as its own process on a real bus */
+int cli_firmware(int argc, char **argv);
+int cli_plant(int argc, char **argv);
+int cli_console(int argc, char **argv);
+
+#endif /* CLI_H */

@@ -1,0 +1,26 @@
+/* cli_params.c - `tensile params`: every key with unit, default and range. */
+#include <getopt.h>               /* getopt_long */
+#include <stdio.h>                /* printf */
+#include "cli.h"                  /* exit codes */
+#include "host/common/settings.h" /* settings_print_table */
+
+int cli_params(int argc, char **argv)
+{
+    static const struct option options[] = { { "help", no_argument, NULL, 'h' }, { 0, 0, 0, 0 } };
+    int opt;
+    optind = 1;
+    while ((opt = getopt_long(argc, argv, "h", options, NULL)) != -1) {
+        if (opt == 'h') {
+            printf("usage: tensile params\n\nLists every KEY that `tensile run --set KEY=VALUE` takes, with its "
+                   "unit,\ndefault, allowed range and meaning. Values are in the unit the key names.\n");
+            return CLI_EXIT_OK;
+        }
+        return CLI_EXIT_USAGE;
+    }
+    if (optind < argc) {
+        fprintf(stderr, "tensile params: unexpected argument '%s'\n", argv[optind]);
+        return CLI_EXIT_USAGE;
+    }
+    settings_print_table(stdout);
+    return CLI_EXIT_OK;
+}

@@ -1,0 +1,274 @@
+/* console.c - the operator's node: configure, start, record (see console.h). */
+#include "console.h"
+#include "proto/proto_text.h" /* proto_*_name */
+#include <stdio.h>            /* snprintf */
+#include <string.h>           /* memset */
+
+/* Syncs to wait for an answer before calling it lost. CiA 301 leaves SDO
+ * timeouts to the application; 100 ms is far above one lockstep round trip. */
+#define SDO_TIMEOUT_SYNCS 100U
+#define START_TIMEOUT_SYNCS 100U
+#define BOOT_TIMEOUT_SYNCS 2000U
+
+static void set_phase(console_t *c, console_phase_t phase)
+{
+    c->phase = phase;
+    c->phase_since = c->syncs;
+}
+
+static void fail(console_t *c, const char *what)
+{
+    snprintf(c->error, sizeof c->error, "%s", what);
+    set_phase(c, CONSOLE_FAILED);
+}
+
+void console_init(console_t *c, can_port_t *port, const int32_t fw_values[PARAM_COUNT],
+                  const console_events_t *events)
+{
+    memset(c, 0, sizeof *c);
+    c->port = port;
+    c->fw_values = fw_values;
+    if (events)
+        c->events = *events;
+    c->phase = CONSOLE_WAIT_BOOT;
+}
+
+bool console_finished(const console_t *c)
+{
+    return c->phase == CONSOLE_DONE || c->phase == CONSOLE_FAILED;
+}
+
+static void send_cmd(console_t *c, uint8_t command, int32_t argument)
+{
+    struct can_frame f;
+    proto_host_cmd_t m = { command, argument };
+    proto_encode_host_cmd(&f, &m);
+    can_send(c->port, &f);
+}
+
+void console_stop(console_t *c)
+{
+    send_cmd(c, PROTO_CMD_STOP, 0);
+}
+
+static void send_next_param(console_t *c)
+{
+    struct can_frame f;
+    proto_sdo_t m = { PROTO_SDO_CCS_DOWNLOAD, param_table[c->next_param].od_index, 0,
+                      (uint32_t)c->fw_values[c->next_param] };
+    proto_encode_sdo(&f, PROTO_ID_SDO_RX(PROTO_NODE_CONTROLLER), &m);
+    can_send(c->port, &f);
+    c->sdo_pending = true;
+    c->phase_since = c->syncs;
+}
+
+static void on_sdo(console_t *c, const proto_sdo_t *m)
+{
+    if (c->phase != CONSOLE_CONFIGURE || !c->sdo_pending)
+        return;
+    const param_desc_t *d = &param_table[c->next_param];
+    if (m->index != d->od_index)
+        return; /* not the answer to our request */
+    c->sdo_pending = false;
+    if (m->command == PROTO_SDO_ABORT) {
+        char msg[200];
+        snprintf(msg, sizeof msg, "controller refused %s (object 0x%04X): SDO abort 0x%08X", d->key,
+                 d->od_index, (unsigned)m->data);
+        fail(c, msg);
+        return;
+    }
+    if (m->command != PROTO_SDO_SCS_DOWNLOAD) {
+        c->stats.malformed++;
+        return;
+    }
+    if (++c->next_param < PARAM_COUNT)
+        send_next_param(c);
+    else
+        set_phase(c, CONSOLE_START); /* START goes out once the plant is known alive */
+}
+
+static void on_status(console_t *c, const proto_status_t *m)
+{
+    c->status = *m;
+    c->have_status = true;
+    if (c->phase == CONSOLE_START && c->start_sent && m->state != PROTO_STATE_IDLE) {
+        c->left_idle = true;
+        c->start_tick = m->tick;
+        set_phase(c, CONSOLE_RUNNING);
+    }
+    if (c->phase != CONSOLE_RUNNING)
+        return;
+    if (m->state == PROTO_STATE_FAULT) {
+        char msg[160];
+        snprintf(msg, sizeof msg, "the controller stopped on a fault: %s (EMCY 0x%04X)",
+                 proto_emcy_name(m->fault_code), m->fault_code);
+        fail(c, msg);
+    } else if (m->state == PROTO_STATE_IDLE && c->results_complete) {
+        set_phase(c, CONSOLE_DONE);
+    }
+}
+
+/* The 16-bit sample time, unwrapped against the last 32-bit STATUS tick. */
+static uint32_t sample_tick(const console_t *c, uint16_t time_ms)
+{
+    uint32_t ref = c->status.tick;
+    return ref + (uint32_t)(int32_t)(int16_t)(uint16_t)(time_ms - (uint16_t)ref);
+}
+
+static void on_telem_force(console_t *c, const proto_telem_force_t *m)
+{
+    if (c->force_pending)
+        c->stats.motion_lost++;
+    if (c->have_seq) {
+        /* The 8-bit counter wraps after 256 lost samples; the 16-bit sample
+         * time does not (for 65 s): count by whichever sees more. */
+        uint32_t by_seq = (uint8_t)(m->seq - c->last_seq - 1U);
+        uint32_t period = (uint32_t)c->fw_values[PARAM_TELEMETRY_PERIOD_MS];
+        uint32_t dt = (uint16_t)(m->time_ms - c->last_time_ms);
+        uint32_t by_time = (period > 0 && dt >= period) ? dt / period - 1U : 0;
+        c->stats.telemetry_lost += by_time > by_seq ? by_time : by_seq;
+    }
+    c->have_seq = true;
+    c->last_seq = m->seq;
+    c->last_time_ms = m->time_ms;
+    c->pending = *m;
+    c->force_pending = true;
+}
+
+static void on_telem_motion(console_t *c, const proto_telem_motion_t *m)
+{
+    if (!c->force_pending)
+        return; /* its TELEM_FORCE was lost: counted there */
+    c->force_pending = false;
+    if (!c->left_idle || !c->have_status)
+        return; /* before the test: not part of the curve */
+    console_sample_t s = {
+        .time_s = (double)(int32_t)(sample_tick(c, c->pending.time_ms) - c->start_tick) * 1e-3,
+        .position_mm = m->position_nm * 1e-6,
+        .extension_mm = m->extension_nm * 1e-6,
+        .force_n = c->pending.force_mN * 1e-3,
+        .state = c->pending.state,
+    };
+    c->stats.samples++;
+    if (c->events.sample)
+        c->events.sample(c->events.ctx, &s);
+}
+
+static void on_result(console_t *c, const proto_result_t *m)
+{
+    if (m->total == 0 || m->total > PROTO_RES_COUNT) {
+        c->stats.malformed++;
+        return;
+    }
+    c->results[m->index] = *m;
+    c->have_result[m->index] = true;
+    c->result_total = m->total;
+    uint8_t have = 0;
+    for (int i = 0; i < PROTO_RES_COUNT; i++)
+        have += c->have_result[i];
+    c->results_complete = have >= c->result_total;
+}
+
+static void on_emcy(console_t *c, uint8_t node, const proto_emcy_t *m)
+{
+    c->stats.emcys++;
+    c->last_emcy = *m;
+    if (m->code != PROTO_EMCY_NO_ERROR)
+        c->fault_code = m->code;
+    if (c->events.emcy)
+        c->events.emcy(c->events.ctx, node, m);
+}
+
+static void dispatch(console_t *c, const struct can_frame *f)
+{
+    proto_err_t err = PROTO_OK;
+    switch (f->can_id) {
+    case PROTO_ID_SYNC:
+        c->syncs++;
+        return;
+    case PROTO_ID_HEARTBEAT(PROTO_NODE_CONTROLLER):
+        if (c->phase == CONSOLE_WAIT_BOOT) {
+            set_phase(c, CONSOLE_CONFIGURE);
+            send_next_param(c);
+        }
+        return;
+    case PROTO_ID_SDO_TX(PROTO_NODE_CONTROLLER): {
+        proto_sdo_t m;
+        if ((err = proto_decode_sdo(f, f->can_id, &m)) == PROTO_OK)
+            on_sdo(c, &m);
+        break;
+    }
+    case PROTO_ID_STATUS: {
+        proto_status_t m;
+        if ((err = proto_decode_status(f, &m)) == PROTO_OK)
+            on_status(c, &m);
+        break;
+    }
+    case PROTO_ID_TELEM_FORCE: {
+        proto_telem_force_t m;
+        if ((err = proto_decode_telem_force(f, &m)) == PROTO_OK)
+            on_telem_force(c, &m);
+        break;
+    }
+    case PROTO_ID_TELEM_MOTION: {
+        proto_telem_motion_t m;
+        if ((err = proto_decode_telem_motion(f, &m)) == PROTO_OK)
+            on_telem_motion(c, &m);
+        break;
+    }
+    case PROTO_ID_RESULT: {
+        proto_result_t m;
+        if ((err = proto_decode_result(f, &m)) == PROTO_OK)
+            on_result(c, &m);
+        break;
+    }
+    case PROTO_ID_EMCY(PROTO_NODE_CONTROLLER):
+    case PROTO_ID_EMCY(PROTO_NODE_PLANT): {
+        proto_emcy_t m;
+        uint8_t node = (uint8_t)(f->can_id - PROTO_ID_EMCY(0));
+        if ((err = proto_decode_emcy(f, node, &m)) == PROTO_OK)
+            on_emcy(c, node, &m);
+        break;
+    }
+    default:
+        return; /* traffic between other nodes */
+    }
+    if (err != PROTO_OK)
+        c->stats.malformed++;
+}
+
+void console_process(console_t *c)
+{
+    struct can_frame f;
+    while (can_recv(c->port, &f) == CAN_OK) {
+        c->stats.frames++;
+        dispatch(c, &f);
+    }
+    uint32_t waited = c->syncs - c->phase_since;
+    switch (c->phase) {
+    case CONSOLE_WAIT_BOOT:
+        if (waited > BOOT_TIMEOUT_SYNCS)
+            fail(c, "no heartbeat from the controller");
+        break;
+    case CONSOLE_CONFIGURE:
+        if (c->sdo_pending && waited > SDO_TIMEOUT_SYNCS) {
+            char msg[160];
+            snprintf(msg, sizeof msg, "no SDO answer from the controller for %s", param_table[c->next_param].key);
+            fail(c, msg);
+        }
+        break;
+    case CONSOLE_START:
+        if (!c->start_sent && c->have_status && (c->status.flags & PROTO_FLAG_PEER_OK)) {
+            send_cmd(c, PROTO_CMD_START, 0);
+            c->start_sent = true;
+            c->phase_since = c->syncs;
+        } else if (!c->start_sent && waited > BOOT_TIMEOUT_SYNCS) {
+            fail(c, "the controller does not see the plant (no PEER_OK in STATUS)");
+        } else if (c->start_sent && waited > START_TIMEOUT_SYNCS) {
+            fail(c, "the controller did not start the test");
+        }
+        break;
+    default:
+        break;
+    }
+}

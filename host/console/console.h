@@ -1,0 +1,93 @@
+/* console.h - the operator's node on the bus (node 3): configure, start, record.
+ *
+ * It is what a testing machine's PC software does, over CAN only: wait for the
+ * controller's heartbeat, download every controller parameter by expedited SDO
+ * (a refusal stops the run with the abort code), send START once STATUS says
+ * the controller sees the plant (PEER_OK), follow STATUS,
+ * turn telemetry pairs into samples, collect the RESULT set and the EMCYs, and
+ * count what it lost (telemetry sequence gaps, malformed frames). It never
+ * blocks: console_process() drains the port and returns, so the same node runs
+ * in lockstep and as its own process. Time is the SYNC count it has seen. */
+#ifndef CONSOLE_H
+#define CONSOLE_H
+
+#include <stdbool.h>               /* bool */
+#include <stdint.h>                /* uint32_t */
+#include "firmware/params.h"       /* PARAM_COUNT */
+#include "proto/proto.h"           /* proto_result_t, proto_emcy_t */
+#include "hal/can_port.h"          /* can_port_t */
+
+typedef struct {
+    double time_s; /* controller time since START */
+    double position_mm;
+    double extension_mm;
+    double force_n;
+    uint8_t state;
+} console_sample_t;
+
+typedef struct {
+    void (*sample)(void *ctx, const console_sample_t *s);
+    void (*emcy)(void *ctx, uint8_t node, const proto_emcy_t *e);
+    void *ctx;
+} console_events_t;
+
+typedef enum {
+    CONSOLE_WAIT_BOOT,   /* waiting for the controller's heartbeat */
+    CONSOLE_CONFIGURE,   /* SDO downloads */
+    CONSOLE_START,       /* START sent, waiting for the controller to leave IDLE */
+    CONSOLE_RUNNING,
+    CONSOLE_DONE,        /* back in IDLE with a complete result set */
+    CONSOLE_FAILED,      /* a fault, a refusal or a timeout; see console.error */
+} console_phase_t;
+
+typedef struct {
+    uint32_t frames;
+    uint32_t malformed;      /* frames of a known id that did not decode */
+    uint32_t telemetry_lost; /* samples missing by the sequence counter */
+    uint32_t motion_lost;    /* TELEM_FORCE without its TELEM_MOTION */
+    uint32_t samples;
+    uint32_t emcys;
+} console_stats_t;
+
+typedef struct {
+    can_port_t *port;
+    const int32_t *fw_values; /* what to download, PARAM_COUNT values */
+    console_events_t events;
+    console_phase_t phase;
+    uint32_t syncs;           /* the console's clock */
+    uint32_t phase_since;     /* syncs at the last phase change */
+    uint32_t next_param;
+    bool sdo_pending;
+    bool start_sent;
+    /* controller state as last reported */
+    proto_status_t status;
+    bool have_status;
+    bool left_idle;
+    uint32_t start_tick;      /* controller tick when the test left IDLE */
+    /* telemetry pairing */
+    bool force_pending;
+    proto_telem_force_t pending;
+    bool have_seq;
+    uint8_t last_seq;
+    uint16_t last_time_ms;
+    /* results */
+    proto_result_t results[PROTO_RES_COUNT];
+    bool have_result[PROTO_RES_COUNT];
+    uint8_t result_total;
+    bool results_complete;
+    /* faults */
+    uint16_t fault_code;
+    proto_emcy_t last_emcy;
+    console_stats_t stats;
+    char error[256];
+} console_t;
+
+void console_init(console_t *c, can_port_t *port, const int32_t fw_values[PARAM_COUNT],
+                  const console_events_t *events);
+void console_process(console_t *c);
+/* DONE or FAILED. */
+bool console_finished(const console_t *c);
+/* Ask the controller to stop the crosshead now (operator stop). */
+void console_stop(console_t *c);
+
+#endif /* CONSOLE_H */

@@ -1,0 +1,87 @@
+/* run.c - one virtual tensile test in lockstep (see run.h). */
+#include "run.h"
+#include <math.h>                           /* llround */
+#include <string.h>                         /* memset */
+#include "firmware/controller.h"            /* ctl_init, ctl_tick */
+#include "hal/hal_sim.h"                    /* hal_sim_attach, hal_sim_tick */
+#include "host/specimen/specimen_factory.h" /* specimen_create */
+
+void run_config_defaults(run_config_t *cfg)
+{
+    memset(cfg, 0, sizeof *cfg);
+    settings_defaults(&cfg->settings);
+    cfg->seed = 1;
+    cfg->max_time_s = 3600.0;
+}
+
+void run_calibrate(settings_t *s, const plant_config_t *plant_cfg)
+{
+    /* The host knows its load cell as a calibration certificate would: the
+     * counts at zero and at the rated force. The user may override either. */
+    const plant_loadcell_config_t *lc = &plant_cfg->loadcell;
+    if (!s->fw_set[PARAM_CAL_ZERO_COUNTS])
+        s->fw[PARAM_CAL_ZERO_COUNTS] = plant_loadcell_convert(lc, plant_loadcell_bridge_v(lc, 0.0)).counts;
+    if (!s->fw_set[PARAM_CAL_SPAN_COUNTS] && !s->fw_set[PARAM_CAL_SPAN_MN]) {
+        s->fw[PARAM_CAL_SPAN_MN] = (int32_t)llround(lc->capacity_n * 1e3);
+        s->fw[PARAM_CAL_SPAN_COUNTS] =
+            plant_loadcell_convert(lc, plant_loadcell_bridge_v(lc, lc->capacity_n)).counts;
+    }
+}
+
+int run_open(run_t *r, const run_config_t *cfg, const console_events_t *events, char *err, size_t err_len)
+{
+    memset(r, 0, sizeof *r);
+    r->cfg = *cfg;
+    settings_t *s = &r->cfg.settings;
+    if (settings_check(s, err, err_len) != 0)
+        return -1;
+    plant_config_t plant_cfg;
+    plant_node_config_t node_cfg;
+    if (plant_config_from_params(&plant_cfg, &s->hp, s->fw, err, err_len) != 0 ||
+        plant_node_config_from_params(&node_cfg, &s->hp, err, err_len) != 0)
+        return -1;
+    plant_cfg.seed = cfg->seed;
+    run_calibrate(s, &plant_cfg);
+    const char *name = cfg->specimen[0] ? cfg->specimen : specimen_default_name;
+    r->specimen = specimen_create(name, s, cfg->seed, err, err_len);
+    if (!r->specimen)
+        return -1;
+
+    can_mem_bus_init(&r->bus);
+    r->fw_port = can_mem_port_open(&r->bus, "controller");
+    r->plant_port = can_mem_port_open(&r->bus, "plant");
+    r->host_port = can_mem_port_open(&r->bus, "console");
+    plant_init(&r->plant, &plant_cfg, r->specimen);
+    plant_node_init(&r->plant_node, r->plant_port, &r->plant, &node_cfg);
+    console_init(&r->console, r->host_port, s->fw, events);
+    return 0;
+}
+
+bool run_tick(run_t *r)
+{
+    if (!r->powered) {
+        /* Power-on at the first tick, so that a tap set after run_open() sees
+         * the boot-up heartbeat too. */
+        hal_sim_attach(r->fw_port);
+        ctl_init();
+        r->powered = true;
+    }
+    hal_sim_tick();
+    ctl_tick();
+    plant_node_process(&r->plant_node);
+    console_process(&r->console);
+    r->ticks++;
+    return !console_finished(&r->console) && run_time_s(r) < r->cfg.max_time_s;
+}
+
+double run_time_s(const run_t *r)
+{
+    return (double)r->ticks * 1e-3;
+}
+
+void run_close(run_t *r)
+{
+    if (r->specimen)
+        r->specimen->ops->destroy(r->specimen);
+    r->specimen = NULL;
+}

@@ -1,0 +1,53 @@
+/* run.h - one virtual tensile test in lockstep: controller, plant and console on
+ * the in-process bus, one tick at a time (docs/architecture.md, "Time").
+ *
+ * run_open() builds and checks everything and writes nothing; run_tick()
+ * advances one 1 ms tick; the test is over when console_finished(). Tests use
+ * the pieces directly (the plant's ground truth, the console's results). */
+#ifndef RUN_H
+#define RUN_H
+
+#include <stdbool.h>                /* bool */
+#include <stddef.h>                 /* size_t */
+#include <stdint.h>                 /* uint64_t */
+#include "hal/can_mem.h"            /* can_mem_bus_t */
+#include "host/console/console.h"   /* console_t */
+#include "host/plant/plant.h"       /* plant_t */
+#include "host/plant/plant_node.h"  /* plant_node_t */
+#include "host/common/settings.h"   /* settings_t */
+#include "host/specimen/specimen.h" /* specimen_t */
+
+typedef struct {
+    settings_t settings;
+    char specimen[1024]; /* "elastic", "dem", "dem:model1", ...; "" = the default */
+    uint64_t seed;
+    double max_time_s;   /* machine time after which the run gives up */
+} run_config_t;
+
+typedef struct {
+    run_config_t cfg;
+    can_mem_bus_t bus;
+    can_port_t *fw_port, *plant_port, *host_port;
+    specimen_t *specimen;
+    plant_t plant;
+    plant_node_t plant_node;
+    console_t console;
+    uint64_t ticks;
+    bool powered; /* the controller has booted (at the first tick) */
+} run_t;
+
+void run_config_defaults(run_config_t *cfg);
+/* Fill in what the host knows of its machine: the load cell's calibration,
+ * unless the user set it. Call before run_open (run_open does it too). */
+void run_calibrate(settings_t *s, const plant_config_t *plant_cfg);
+/* 0, or -1 with a message; nothing is written. events may be NULL. The
+ * controller powers on at the first run_tick(), so a tap set on r->bus in
+ * between sees every frame. */
+int run_open(run_t *r, const run_config_t *cfg, const console_events_t *events, char *err, size_t err_len);
+/* One tick. Returns true while the test goes on. */
+bool run_tick(run_t *r);
+/* Machine time in seconds. */
+double run_time_s(const run_t *r);
+void run_close(run_t *r);
+
+#endif /* RUN_H */

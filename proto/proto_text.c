@@ -1,0 +1,75 @@
+/* proto_text.c - the message table's text, for the host (see proto_text.h). */
+#include "proto_text.h"
+#include <stddef.h>  /* NULL */
+#include "proto.def" /* PROTO_MESSAGES, PROTO_SIGNALS_* */
+
+#define N_(a) (uint8_t)(sizeof(a) / sizeof((a)[0]))
+
+#define TEXT(name, start, length, is_signed, mux, factor, unit) { #name, #factor, factor, unit },
+#define SIGNAL_LIST(sym) static const proto_signal_text_t txt_##sym[] = { PROTO_SIGNALS_##sym(TEXT) };
+PROTO_SIGNAL_LISTS(SIGNAL_LIST)
+#undef SIGNAL_LIST
+#undef TEXT
+
+#define MESSAGE(id, name, dlc, sender, sym) { #name, #sender, txt_##sym },
+static const proto_message_text_t message_text[] = { PROTO_MESSAGES(MESSAGE) };
+#undef MESSAGE
+
+const proto_message_text_t *proto_message_text(const proto_message_t *msg)
+{
+    if (msg < proto_messages || msg >= proto_messages + proto_message_count)
+        return NULL;
+    return &message_text[msg - proto_messages];
+}
+
+const proto_signal_text_t *proto_signal_text(const proto_message_t *msg, uint8_t i)
+{
+    const proto_message_text_t *t = proto_message_text(msg);
+    return t != NULL && i < msg->signal_count ? &t->signals[i] : NULL;
+}
+
+/* ---- names ---------------------------------------------------------------- */
+const char *proto_emcy_name(uint16_t code)
+{
+    switch (code) {
+    case PROTO_EMCY_NO_ERROR: return "no_error";
+    case PROTO_EMCY_DRIVE_FAULT: return "drive_fault";
+    case PROTO_EMCY_SENSOR_LOST: return "sensor_lost";
+    case PROTO_EMCY_SENSOR_RANGE: return "sensor_range";
+    case PROTO_EMCY_HEARTBEAT: return "heartbeat_lost";
+    case PROTO_EMCY_PROTOCOL: return "protocol_error";
+    case PROTO_EMCY_STALL: return "stall";
+    case PROTO_EMCY_TRAVEL_LIMIT: return "travel_limit";
+    case PROTO_EMCY_OVERLOAD: return "overload";
+    case PROTO_EMCY_ESTOP: return "estop";
+    default: return "unknown";
+    }
+}
+
+const char *proto_state_name(uint8_t state)
+{
+    static const char *const names[] = { "init", "idle", "tare", "preload", "pull",
+                                         "broken", "return", "jog", "hold", "fault" };
+    return state < N_(names) ? names[state] : "unknown";
+}
+
+const char *proto_result_name(uint8_t index)
+{
+    static const char *const names[PROTO_RES_COUNT] = {
+        "peak_force", "tensile_strength", "modulus", "yield_stress", "strain_at_yield",
+        "strain_at_break", "elongation_at_break", "elongation_at_peak", "position_at_peak",
+        "force_at_break", "toe_offset", "test_time", "modulus_chord", "modulus_regression",
+        "modulus_auto_segment", "modulus_force_window", "elongation_at_yield", "force_at_yield",
+    };
+    return index < PROTO_RES_COUNT ? names[index] : "unknown";
+}
+
+const char *proto_method_name(uint8_t method)
+{
+    static const char *const names[] = {
+        "none", "maximum", "peak_over_area", "chord", "regression", "auto_segment",
+        "force_window", "local_maximum", "offset", "break_drop", "break_sharp",
+        "at_break", "toe", "clock",
+    };
+    return method < N_(names) ? names[method] : "unknown";
+}
