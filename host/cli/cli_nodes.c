@@ -103,25 +103,11 @@ static void print_rt(const char *who, const paced_rt_t *rt)
     printf("%s: mlockall %s\n", who, rt->locked ? "yes" : strerror(rt->lock_errno));
 }
 
-/* Parse a positive number of the given kind; false with a message. */
-static bool parse_double(const char *cmd, const char *opt, const char *s, double lo, double hi, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (*s == '\0' || *end != '\0' || errno || !(v >= lo && v <= hi)) {
-        fprintf(stderr, "tensile %s: %s wants a number in [%g, %g], got '%s'\n", cmd, opt, lo, hi, s);
-        return false;
-    }
-    *out = v;
-    return true;
-}
-
 /* --cpu N: pin this node to CPU N, or say why not (a usage error). */
 static bool pin_cpu(const char *cmd, const char *arg)
 {
     double cpu;
-    if (!parse_double(cmd, "--cpu", arg, 0, 1023, &cpu) || cpu != (int)cpu)
+    if (!cli_parse_number(cmd, "--cpu", arg, 0, 1023, &cpu) || cpu != (int)cpu)
         return false;
     int err = paced_pin_cpu((int)cpu);
     if (err != 0) {
@@ -263,16 +249,16 @@ int cli_firmware(int argc, char **argv)
             break;
         case 'P': stepped = true; break;
         case 'r':
-            if (!parse_double("firmware", "--rate", optarg, 1.0, 100000.0, &rate_hz))
+            if (!cli_parse_number("firmware", "--rate", optarg, 1.0, 100000.0, &rate_hz))
                 return CLI_EXIT_USAGE;
             break;
         case 'd':
-            if (!parse_double("firmware", "--duration", optarg, 0.001, 1e7, &duration_s))
+            if (!cli_parse_number("firmware", "--duration", optarg, 0.001, 1e7, &duration_s))
                 return CLI_EXIT_USAGE;
             break;
         case 'N': realtime = false; break;
         case 'B':
-            if (!parse_double("firmware", "--bitrate", optarg, 10000.0, 1e6, &bitrate))
+            if (!cli_parse_number("firmware", "--bitrate", optarg, 10000.0, 1e6, &bitrate))
                 return CLI_EXIT_USAGE;
             break;
         case 'h': firmware_usage(stdout); return CLI_EXIT_OK;
@@ -501,11 +487,11 @@ int cli_plant(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             break;
         case 'i':
-            if (!parse_double("plant", "--idle-exit", optarg, 0.01, 1e6, &idle_exit_s))
+            if (!cli_parse_number("plant", "--idle-exit", optarg, 0.01, 1e6, &idle_exit_s))
                 return CLI_EXIT_USAGE;
             break;
         case 'r':
-            if (!parse_double("plant", "--rate", optarg, 1.0, 100000.0, &rate_hz))
+            if (!cli_parse_number("plant", "--rate", optarg, 1.0, 100000.0, &rate_hz))
                 return CLI_EXIT_USAGE;
             break;
         case 'P': stepped = true; break;
@@ -531,15 +517,11 @@ int cli_plant(int argc, char **argv)
         s->hp.v[HPARAM_DEM_THREADS] = 1;
     static plant_config_t plant_cfg;
     plant_node_config_t node_cfg;
-    if (settings_check(s, err, sizeof err) != 0 ||
-        plant_config_from_params(&plant_cfg, &s->hp, s->fw, err, sizeof err) != 0 ||
-        plant_node_config_from_params(&node_cfg, &s->hp, err, sizeof err) != 0) {
+    if (run_machine_config(&cfg, &plant_cfg, &node_cfg, err, sizeof err) != 0) {
         fprintf(stderr, "tensile plant: %s\n", err);
         return CLI_EXIT_USAGE;
     }
-    plant_cfg.seed = cfg.seed;
-    const char *name = cfg.specimen[0] ? cfg.specimen : specimen_default_name;
-    specimen_t *specimen = specimen_create(name, s, cfg.seed, err, sizeof err);
+    specimen_t *specimen = run_specimen_create(&cfg, err, sizeof err);
     if (specimen == NULL) {
         fprintf(stderr, "tensile plant: %s\n", err);
         return CLI_EXIT_USAGE;
@@ -554,7 +536,7 @@ int cli_plant(int argc, char **argv)
     int64_t period_ns = (int64_t)(1e9 / rate_hz);
     plant_probe_t probe;
     {
-        specimen_t *copy = specimen_create(name, s, cfg.seed, err, sizeof err);
+        specimen_t *copy = run_specimen_create(&cfg, err, sizeof err);
         static plant_t probe_plant;
         plant_init(&probe_plant, &plant_cfg, copy);
         double v = s->fw[PARAM_SPEED_UM_PER_MIN] * 1e-6 / 60.0; /* the pull's speed, m/s */
@@ -562,6 +544,7 @@ int cli_plant(int argc, char **argv)
         if (copy)
             copy->ops->destroy(copy);
     }
+    const char *name = cfg.specimen[0] ? cfg.specimen : specimen_default_name;
     bool dem = strncmp(name, "dem", 3) == 0;
     printf("%s: tick_budget %" PRId64 " us (%s)\n", who, period_ns / 1000,
            stepped ? "firmware --stepped: no deadline" : "the firmware's tick");
@@ -655,18 +638,13 @@ int cli_plant(int argc, char **argv)
 }
 
 /* ---- the console -------------------------------------------------------------- */
-/* The console's port with a CAN log on it: what it receives and what it sends.
- * Until the controller reports its plant alive (PEER_OK in a STATUS) the
- * console hears nothing but that: a controller refuses START without its
- * plant, and a plant started before the firmware has sent its boot-up
- * heartbeat to nobody, so the controller knows it only from the next one. */
+/* The console's port with a CAN log on it: what it receives and what it
+ * sends, on the wall clock. The console itself is the node `tensile run` has. */
 typedef struct {
     can_port_t port;
     can_port_t *bus;
     FILE *log;
     const char *iface;
-    bool peer_seen;
-    uint32_t hidden; /* frames heard before PEER_OK */
 } log_port_t;
 
 static uint64_t realtime_us(void)
@@ -688,18 +666,10 @@ static can_status_t log_send(can_port_t *port, const struct can_frame *f)
 static can_status_t log_recv(can_port_t *port, struct can_frame *f)
 {
     log_port_t *lp = port->backend;
-    for (;;) {
-        can_status_t st = can_recv(lp->bus, f);
-        if (st != CAN_OK)
-            return st;
+    can_status_t st = can_recv(lp->bus, f);
+    if (st == CAN_OK)
         canlog_write(lp->log, realtime_us(), lp->iface, f);
-        proto_status_t m;
-        if (!lp->peer_seen && proto_decode_status(f, &m) == PROTO_OK && (m.flags & PROTO_FLAG_PEER_OK))
-            lp->peer_seen = true;
-        if (lp->peer_seen)
-            return CAN_OK;
-        lp->hidden++;
-    }
+    return st;
 }
 
 static const can_port_ops_t log_port_ops = { .send = log_send, .recv = log_recv, .wait = NULL };
@@ -717,7 +687,8 @@ static void console_usage(FILE *out)
             "traffic's bus load at --bitrate (default 1000000) is computed and printed; the\n"
             "telemetry is decimated where it would take more than half the bus.\n\n"
             "  --max-time S   give up after S seconds of machine time (default 3600)\n"
-            "  --wait S       give up when the bus is silent for S seconds of wall time (default 10)\n"
+            "  --wait S       give up when the bus is silent, or the controller has not seen\n"
+            "                 its plant, for S seconds (default 10)\n"
             "exit status: 0 completed, 1 fault or no break, 2 bad usage or input, 3 output error\n");
 }
 
@@ -749,16 +720,12 @@ int cli_console(int argc, char **argv)
         switch (opt) {
         case 'b': bus = optarg; break;
         case 'o': out_dir = optarg; break;
-        case 'm':
-            if (!parse_double("console", "--max-time", optarg, 0.001, 1e7, &cfg.max_time_s))
-                return CLI_EXIT_USAGE;
-            break;
         case 'w':
-            if (!parse_double("console", "--wait", optarg, 0.01, 1e6, &wait_s))
+            if (!cli_parse_number("console", "--wait", optarg, 0.01, 1e6, &wait_s))
                 return CLI_EXIT_USAGE;
             break;
         case 'B':
-            if (!parse_double("console", "--bitrate", optarg, 10000.0, 1e6, &bitrate))
+            if (!cli_parse_number("console", "--bitrate", optarg, 10000.0, 1e6, &bitrate))
                 return CLI_EXIT_USAGE;
             break;
         case 'q': quiet = true; break;
@@ -777,12 +744,11 @@ int cli_console(int argc, char **argv)
     /* The same checks and calibration as run_open(): the host knows its load cell. */
     settings_t *s = &cfg.settings;
     static plant_config_t plant_cfg;
-    if (settings_check(s, err, sizeof err) != 0 ||
-        plant_config_from_params(&plant_cfg, &s->hp, s->fw, err, sizeof err) != 0) {
+    plant_node_config_t node_cfg;
+    if (run_machine_config(&cfg, &plant_cfg, &node_cfg, err, sizeof err) != 0) {
         fprintf(stderr, "tensile console: %s\n", err);
         return CLI_EXIT_USAGE;
     }
-    run_calibrate(s, &plant_cfg);
     /* Separate processes: the sensor timeout the firmware boots with here,
      * unless the user chose one (the console downloads every parameter). */
     if (!s->fw_set[PARAM_SENSOR_TIMEOUT_MS])
@@ -827,6 +793,9 @@ int cli_console(int argc, char **argv)
     console_events_t events = { .sample = run_output_sample, .ctx = &files };
     static console_t c;
     console_init(&c, &lp.port, s->fw, &events);
+    /* A plant process may start after this one: wait for it as long as for
+     * a silent bus (syncs are the controller's milliseconds). */
+    console_set_plant_wait(&c, (uint32_t)(wait_s * 1e3));
     catch_stop_signals();
 
     int64_t last_frame_ns = paced_now_ns();
@@ -844,10 +813,7 @@ int cli_console(int argc, char **argv)
         if (c.stats.frames != frames)
             last_frame_ns = now;
         if (now - last_frame_ns > (int64_t)(wait_s * 1e9)) {
-            gave_up = lp.hidden > 0 && !lp.peer_seen
-                          ? "the controller has not seen its plant for --wait seconds (no PEER_OK in its STATUS): "
-                            "is the plant running, or did it refuse to start?"
-                          : "the bus has been silent for --wait seconds (is the firmware running?)";
+            gave_up = "the bus has been silent for --wait seconds (is the firmware running?)";
             break;
         }
         if (c.syncs * 1e-3 > cfg.max_time_s) {

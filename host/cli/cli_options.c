@@ -2,8 +2,21 @@
 #include "cli_options.h"
 #include <errno.h>  /* errno */
 #include <stdio.h>  /* fprintf */
-#include <stdlib.h> /* strtoull */
+#include <stdlib.h> /* strtod, strtoull */
 #include <string.h> /* strlen, strcpy */
+
+bool cli_parse_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (*text == '\0' || *end != '\0' || errno || !(v >= lo && v <= hi)) {
+        fprintf(stderr, "tensile %s: %s wants a number in [%g, %g], got '%s'\n", cmd, opt, lo, hi, text);
+        return false;
+    }
+    *out = v;
+    return true;
+}
 
 int cli_test_option(const char *cmd, int opt, const char *arg, run_config_t *cfg)
 {
@@ -24,6 +37,8 @@ int cli_test_option(const char *cmd, int opt, const char *arg, run_config_t *cfg
         }
         strcpy(cfg->specimen, arg);
         return 1;
+    case CLI_OPT_MAX_TIME:
+        return cli_parse_number(cmd, "--max-time", arg, 0.001, 1e7, &cfg->max_time_s) ? 1 : -1;
     case CLI_OPT_SET:
         if (settings_assign(&cfg->settings, arg, err, sizeof err) != 0) {
             fprintf(stderr, "tensile %s: --set %s\n", cmd, err);

@@ -4,14 +4,21 @@
 
 #include "host/lockstep/run.h" /* run_config_t */
 
+#include <stdbool.h>           /* bool */
+
 /* getopt_long letters of the shared options: --seed N, --specimen NAME,
- * --set KEY=VALUE. Put them in each command's option table. */
+ * --set KEY=VALUE, --max-time S. Put them in each command's option table. */
 #define CLI_OPT_SEED 's'
 #define CLI_OPT_SPECIMEN 'p'
 #define CLI_OPT_SET 'S'
+#define CLI_OPT_MAX_TIME 'm'
 
 /* Handle one shared option for command cmd ("run", "plant", ...): 1 handled,
  * 0 not a shared option, -1 refused (the message is printed). */
 int cli_test_option(const char *cmd, int opt, const char *arg, run_config_t *cfg);
+
+/* The number in text for option opt of command cmd, within [lo, hi]; false
+ * with the message printed. Every command's numeric options go through here. */
+bool cli_parse_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out);
 
 #endif /* CLI_OPTIONS_H */

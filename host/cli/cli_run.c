@@ -138,7 +138,6 @@ int cli_run(int argc, char **argv)
     optind = 1;
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "o:s:p:S:m:v:nqh", options, NULL)) != -1) {
-        char *end;
         int shared = cli_test_option("run", opt, optarg, &cfg);
         if (shared < 0)
             return CLI_EXIT_USAGE;
@@ -148,19 +147,9 @@ int cli_run(int argc, char **argv)
         case 'o':
             out_dir = optarg;
             break;
-        case 'm':
-            cfg.max_time_s = strtod(optarg, &end);
-            if (*end != '\0' || !(cfg.max_time_s > 0.0) || cfg.max_time_s > 1e7) {
-                fprintf(stderr, "tensile run: --max-time wants seconds in (0, 1e7], got '%s'\n", optarg);
-                return CLI_EXIT_USAGE;
-            }
-            break;
         case 'v':
-            vtk_every_s = strtod(optarg, &end);
-            if (*end != '\0' || !(vtk_every_s > 0.0) || vtk_every_s > 1e6) {
-                fprintf(stderr, "tensile run: --vtk wants seconds of machine time > 0, got '%s'\n", optarg);
+            if (!cli_parse_number("run", "--vtk", optarg, 1e-6, 1e6, &vtk_every_s))
                 return CLI_EXIT_USAGE;
-            }
             break;
         case 'n':
             want_plot = false;

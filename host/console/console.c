@@ -9,6 +9,7 @@
 #define SDO_TIMEOUT_SYNCS 100U
 #define START_TIMEOUT_SYNCS 100U
 #define BOOT_TIMEOUT_SYNCS 2000U
+#define PLANT_WAIT_SYNCS 2000U
 
 static void set_phase(console_t *c, console_phase_t phase)
 {
@@ -31,6 +32,12 @@ void console_init(console_t *c, can_port_t *port, const int32_t fw_values[PARAM_
     if (events)
         c->events = *events;
     c->phase = CONSOLE_WAIT_BOOT;
+    c->plant_wait_syncs = PLANT_WAIT_SYNCS;
+}
+
+void console_set_plant_wait(console_t *c, uint32_t syncs)
+{
+    c->plant_wait_syncs = syncs;
 }
 
 bool console_finished(const console_t *c)
@@ -262,8 +269,9 @@ void console_process(console_t *c)
             send_cmd(c, PROTO_CMD_START, 0);
             c->start_sent = true;
             c->phase_since = c->syncs;
-        } else if (!c->start_sent && waited > BOOT_TIMEOUT_SYNCS) {
-            fail(c, "the controller does not see the plant (no PEER_OK in STATUS)");
+        } else if (!c->start_sent && waited > c->plant_wait_syncs) {
+            fail(c, "the controller does not see its plant (no PEER_OK in STATUS): is the plant running, "
+                    "or did it refuse to start?");
         } else if (c->start_sent && waited > START_TIMEOUT_SYNCS) {
             fail(c, "the controller did not start the test");
         }

@@ -7,7 +7,9 @@
  * turn telemetry pairs into samples, collect the RESULT set and the EMCYs, and
  * count what it lost (telemetry sequence gaps, malformed frames). It never
  * blocks: console_process() drains the port and returns, so the same node runs
- * in lockstep and as its own process. Time is the SYNC count it has seen. */
+ * in lockstep (`tensile run`) and as its own process (`tensile console`), with
+ * the same behaviour: only how long it waits differs. Time is the SYNC count
+ * it has seen. */
 #ifndef CONSOLE_H
 #define CONSOLE_H
 
@@ -56,6 +58,7 @@ typedef struct {
     console_phase_t phase;
     uint32_t syncs;           /* the console's clock */
     uint32_t phase_since;     /* syncs at the last phase change */
+    uint32_t plant_wait_syncs; /* how long START waits for the controller to see its plant */
     uint32_t next_param;
     bool sdo_pending;
     bool start_sent;
@@ -85,6 +88,11 @@ typedef struct {
 void console_init(console_t *c, can_port_t *port, const int32_t fw_values[PARAM_COUNT],
                   const console_events_t *events);
 void console_process(console_t *c);
+/* How long, in syncs (ms at the controller's 1 kHz tick), the console waits
+ * after configuring for STATUS to report the plant alive (PEER_OK) before it
+ * gives up; START goes out the moment it does. 2 000 unless set: in lockstep
+ * the plant is there from the first tick, a plant process may come later. */
+void console_set_plant_wait(console_t *c, uint32_t syncs);
 /* DONE or FAILED. */
 bool console_finished(const console_t *c);
 /* Ask the controller to stop the crosshead now (operator stop). */

@@ -28,22 +28,35 @@ void run_calibrate(settings_t *s, const plant_config_t *plant_cfg)
     }
 }
 
+int run_machine_config(run_config_t *cfg, plant_config_t *plant, plant_node_config_t *node, char *err,
+                       size_t err_len)
+{
+    settings_t *s = &cfg->settings;
+    if (settings_check(s, err, err_len) != 0 ||
+        plant_config_from_params(plant, &s->hp, s->fw, err, err_len) != 0 ||
+        plant_node_config_from_params(node, &s->hp, err, err_len) != 0)
+        return -1;
+    plant->seed = cfg->seed;
+    run_calibrate(s, plant);
+    return 0;
+}
+
+specimen_t *run_specimen_create(const run_config_t *cfg, char *err, size_t err_len)
+{
+    const char *name = cfg->specimen[0] ? cfg->specimen : specimen_default_name;
+    return specimen_create(name, &cfg->settings, cfg->seed, err, err_len);
+}
+
 int run_open(run_t *r, const run_config_t *cfg, const console_events_t *events, char *err, size_t err_len)
 {
     memset(r, 0, sizeof *r);
     r->cfg = *cfg;
     settings_t *s = &r->cfg.settings;
-    if (settings_check(s, err, err_len) != 0)
-        return -1;
     plant_config_t plant_cfg;
     plant_node_config_t node_cfg;
-    if (plant_config_from_params(&plant_cfg, &s->hp, s->fw, err, err_len) != 0 ||
-        plant_node_config_from_params(&node_cfg, &s->hp, err, err_len) != 0)
+    if (run_machine_config(&r->cfg, &plant_cfg, &node_cfg, err, err_len) != 0)
         return -1;
-    plant_cfg.seed = cfg->seed;
-    run_calibrate(s, &plant_cfg);
-    const char *name = cfg->specimen[0] ? cfg->specimen : specimen_default_name;
-    r->specimen = specimen_create(name, s, cfg->seed, err, err_len);
+    r->specimen = run_specimen_create(&r->cfg, err, err_len);
     if (!r->specimen)
         return -1;
 

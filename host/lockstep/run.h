@@ -37,12 +37,21 @@ typedef struct {
 } run_t;
 
 void run_config_defaults(run_config_t *cfg);
-/* Fill in what the host knows of its machine: the load cell's calibration,
- * unless the user set it. Call before run_open (run_open does it too). */
+/* The load cell's calibration into the controller's parameters (zero and span
+ * counts, as a calibration certificate gives them), unless the user set it. */
 void run_calibrate(settings_t *s, const plant_config_t *plant_cfg);
-/* 0, or -1 with a message; nothing is written. events may be NULL. The
- * controller powers on at the first run_tick(), so a tap set on r->bus in
- * between sees every frame. */
+/* The machine a run's settings describe, as every node builds it: the settings
+ * checked, the plant's and its node's configuration (with the run's seed), the
+ * calibration (run_calibrate). run_open() uses it, and so do the plant and the
+ * console processes: the same settings give the same machine in one process or
+ * in three. Writes err and returns -1 on a bad setting. */
+int run_machine_config(run_config_t *cfg, plant_config_t *plant, plant_node_config_t *node, char *err,
+                       size_t err_len);
+/* The run's specimen (cfg->specimen, or the default), from its seed. */
+specimen_t *run_specimen_create(const run_config_t *cfg, char *err, size_t err_len);
+/* Check everything and build the machine in lockstep: 0, or -1 with a message;
+ * nothing is written. events may be NULL. The controller powers on at the
+ * first run_tick(), so a tap set on r->bus in between sees every frame. */
 int run_open(run_t *r, const run_config_t *cfg, const console_events_t *events, char *err, size_t err_len);
 /* One tick. Returns true while the test goes on. */
 bool run_tick(run_t *r);

@@ -4,6 +4,9 @@
 # TEST-OPTIONs (--seed, --specimen, --set) go to the plant and the console
 # alike; $PLANT_OPTS to the plant alone. The console's files land in OUTDIR,
 # each node's report in OUTDIR/{plant,firmware,console}.txt. Exit status: the console's.
+# With $PLANT_LATE_S the plant starts that many seconds after the others (the
+# console must wait for it, as an operator's PC waits for a machine switched
+# on late).
 set -u
 [ $# -ge 3 ] || { echo "usage: $0 TENSILE BUS OUTDIR [FIRMWARE-OPTION]... -- [TEST-OPTION]..." >&2; exit 2; }
 tensile=$1 bus=$2 out=$3
@@ -12,15 +15,24 @@ fw_opts=""
 while [ $# -gt 0 ] && [ "$1" != "--" ]; do fw_opts="$fw_opts $1"; shift; done
 [ $# -gt 0 ] && shift
 mkdir -p "$out"
-# shellcheck disable=SC2086
-"$tensile" plant --bus "$bus" --idle-exit 1 ${PLANT_OPTS:-} "$@" > "$out/plant.txt" 2>&1 &
-plant=$!
-sleep 0.3 # the plant has joined the bus before the first SYNC
+start_plant() {
+    # shellcheck disable=SC2086
+    "$tensile" plant --bus "$bus" --idle-exit 1 ${PLANT_OPTS:-} "$@" > "$out/plant.txt" 2>&1 &
+    plant=$!
+}
+if [ -z "${PLANT_LATE_S:-}" ]; then
+    start_plant "$@"
+    sleep 0.3 # the plant has joined the bus before the first SYNC
+fi
 # shellcheck disable=SC2086
 "$tensile" firmware --bus "$bus" $fw_opts > "$out/firmware.txt" 2>&1 &
 firmware=$!
 "$tensile" console --bus "$bus" --out "$out" --quiet "$@" > "$out/console.txt" 2>&1 &
 console=$!
+if [ -n "${PLANT_LATE_S:-}" ]; then
+    sleep "$PLANT_LATE_S"
+    start_plant "$@"
+fi
 echo "$plant $firmware $console" > "$out/pids" # plant firmware console, for a test to poke
 wait "$console"
 rc=$?

@@ -49,6 +49,15 @@ check "and its port the frames the kernel dropped" grep -q "console: rx_overruns
 check "the firmware and the plant lost nothing" sh -c "grep -q 'firmware: sensor_seq_gaps 0 ' '$tmp/udp/firmware.txt' && grep -q 'plant: drive_seq_gaps 0' '$tmp/udp/plant.txt'"
 check "plant reports drive command gaps" grep -q "plant: drive_seq_gaps " "$tmp/udp/plant.txt"
 check "no malformed datagram on a clean bus" sh -c "! grep -q 'rx_malformed [1-9]' '$tmp/udp/'*.txt"
+# The plant switched on 3 s after the controller and the console (longer than
+# the console's lockstep wait of 2 s): the console, the same node as in
+# lockstep, configures the controller, waits for STATUS to report the plant
+# (PEER_OK) and then runs the test.
+PLANT_LATE_S=3 tests/interop/netns.sh tests/interop/nodes.sh "$T" udp "$tmp/late" -- $opts
+rc=$?
+check "the plant started 3 s late: the console waits and completes the test (exit $rc)" [ $rc -eq 0 ]
+[ $rc -eq 0 ] || sed 's/^/  /' "$tmp/late/console.txt"
+check "  with the lockstep run's results" tests/interop/compare_results.sh "$tmp/lockstep/results.csv" "$tmp/late/results.csv"
 PY=${TENSILE_PYTHON:-/usr/bin/python3}
 if "$PY" -c 'import can' 2>/dev/null; then
     check "python-can's CanutilsLogReader reads the console's can.log" "$PY" -c "
