@@ -40,8 +40,10 @@ DEM_OBJ  := $(DEM_SRC:%.c=$(BUILD)/%.o)
 HOST_OBJ := $(HOST_SRC:%.c=$(BUILD)/%.o)
 MOCK_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(wildcard tests/mocks/*.c))
 
-# Unit tests: tests/unit/test_fw_*.c run the firmware against the mocked HAL;
-# test_dem_*.c the DEM core alone; every other test links the whole host side.
+# Unit tests: tests/unit/test_fw_*.c run the firmware against the mocked HAL
+# (and proto_text.o: the failure messages of tests/analysis_ref.h name methods
+# and results); test_dem_*.c the DEM core alone; every other test links the
+# whole host side.
 FW_TESTS   := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(wildcard tests/unit/test_fw_*.c))
 DEM_TESTS  := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(wildcard tests/unit/test_dem_*.c))
 HOST_TESTS := $(filter-out $(FW_TESTS) $(DEM_TESTS),\
@@ -72,7 +74,7 @@ $(BUILD)/libtensile.a: $(PROTO_OBJ) $(FW_OBJ) $(HAL_OBJ) $(SIM_OBJ) $(DEM_OBJ) $
 $(BUILD)/tensile: $(BUILD)/host/cli/main.o $(BUILD)/libtensile.a
 	$(CC) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)
 
-$(FW_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(PROTO_OBJ) $(FW_OBJ) $(MOCK_OBJ) $(HAL_OBJ)
+$(FW_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(PROTO_OBJ) $(PROTO_TEXT_SRC:%.c=$(BUILD)/%.o) $(FW_OBJ) $(MOCK_OBJ) $(HAL_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lmsgpackc -lm
 $(DEM_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(DEM_OBJ)
