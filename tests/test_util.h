@@ -10,9 +10,13 @@
     do {                                                                                    \
         double a_ = (double)(a), b_ = (double)(b), t_ = (double)(tol);                      \
         if (!(isfinite(a_) && isfinite(b_) && fabs(a_ - b_) <= t_))                         \
-            fail_msg("%s = %.12g, %s = %.12g: differ by %.3g > %.3g", #a, a_, #b, b_,        \
+            fail_msg("%s = %.17g, %s = %.17g: differ by %.3g > %.3g", #a, a_, #b, b_,        \
                      fabs(a_ - b_), t_);                                                    \
     } while (0)
+
+/* The same check by the name the plant, specimen and DEM tests call it (each
+ * had its own copy, which failed where assert_near fails: |a - b| > tol or NaN). */
+#define assert_close(a, b, tol) assert_near((a), (b), (tol))
 
 /* |a - b| <= rel * |b| */
 #define assert_rel(a, b, rel) assert_near((a), (b), fabs((double)(b)) * (double)(rel))

@@ -7,18 +7,9 @@
 #include <cmocka.h>       /* test runner and asserts */
 #include <math.h>         /* fabs, sqrt */
 #include "dem_core/dem.h" /* the unit under test */
+#include "tests/test_util.h" /* assert_close */
 
 #define PI 3.14159265358979323846
-
-#define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
-static void assert_close_(double a, double b, double tol, const char *what, const char *file,
-                          int line)
-{
-    if (!(fabs(a - b) <= tol)) {
-        print_error("%s = %.17g, expected %.17g +/- %g\n", what, a, b, tol);
-        _fail(file, line);
-    }
-}
 
 static const double R = 0.5e-3;  /* both spheres, touching at 1 mm */
 static const double DT = 1e-6;   /* fixed: no free particle sets a critical step */

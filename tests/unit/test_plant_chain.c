@@ -9,16 +9,7 @@
 #include "host/plant/plant.h"               /* plant_t, the chain through the machine */
 #include "host/plant/plant_chain.h"         /* the unit under test */
 #include "host/specimen/specimen_elastic.h" /* the specimen of the end-to-end tests */
-
-#define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
-static void assert_close_(double a, double b, double tol, const char *what, const char *file,
-                          int line)
-{
-    if (!(fabs(a - b) <= tol)) {
-        print_error("%s = %.17g, expected %.17g +/- %g\n", what, a, b, tol);
-        _fail(file, line);
-    }
-}
+#include "tests/test_util.h"                /* assert_close */
 
 /* The defaults: 20 kN/mm frame, 0.05 mm toe seating over 0.3 N, and about the
  * default specimen's stiffness (14.8 N/mm). */

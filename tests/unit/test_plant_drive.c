@@ -7,16 +7,7 @@
 #include <math.h>                   /* exp, fabs, nextafter */
 #include "host/plant/plant_drive.h" /* the unit under test */
 #include "host/common/rng.h"        /* random positions */
-
-#define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
-static void assert_close_(double a, double b, double tol, const char *what, const char *file,
-                          int line)
-{
-    if (!(fabs(a - b) <= tol)) {
-        print_error("%s = %.17g, expected %.17g +/- %g\n", what, a, b, tol);
-        _fail(file, line);
-    }
-}
+#include "tests/test_util.h"        /* assert_close */
 
 static const plant_drive_config_t cfg = {
     .time_constant_s = 2e-3,

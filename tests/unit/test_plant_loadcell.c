@@ -7,16 +7,7 @@
 #include <math.h>                      /* ceil, erf, fabs, floor, llroundl, sqrt, NAN */
 #include "firmware/params.h"           /* the controller's calibration defaults */
 #include "host/plant/plant_loadcell.h" /* the unit under test */
-
-#define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
-static void assert_close_(double a, double b, double tol, const char *what, const char *file,
-                          int line)
-{
-    if (!(fabs(a - b) <= tol)) {
-        print_error("%s = %.17g, expected %.17g +/- %g\n", what, a, b, tol);
-        _fail(file, line);
-    }
-}
+#include "tests/test_util.h"           /* assert_close */
 
 /* The 10 kN cell of the defaults: 2 mV/V at 5 V, gain 128, +/-2.5 V, 24 bits. */
 static const plant_loadcell_config_t cell = {

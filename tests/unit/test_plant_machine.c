@@ -10,16 +10,7 @@
 #include "hal/hal.h"                        /* HAL_IN_* */
 #include "host/plant/plant.h"               /* the unit under test */
 #include "host/specimen/specimen_elastic.h" /* a specimen to load */
-
-#define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
-static void assert_close_(double a, double b, double tol, const char *what, const char *file,
-                          int line)
-{
-    if (!(fabs(a - b) <= tol)) {
-        print_error("%s = %.17g, expected %.17g +/- %g\n", what, a, b, tol);
-        _fail(file, line);
-    }
-}
+#include "tests/test_util.h"                /* assert_close */
 
 static hparams_t hp;
 static int32_t fw[PARAM_COUNT];

@@ -6,16 +6,7 @@
 #include <cmocka.h>          /* test runner and asserts */
 #include <math.h>            /* exp, fabs, log, nextafter, sqrt */
 #include "host/common/rng.h" /* the unit under test */
-
-#define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
-static void assert_close_(double a, double b, double tol, const char *what, const char *file,
-                          int line)
-{
-    if (!(fabs(a - b) <= tol)) {
-        print_error("%s = %.17g, expected %.17g +/- %g\n", what, a, b, tol);
-        _fail(file, line);
-    }
-}
+#include "tests/test_util.h" /* assert_close */
 
 /* The published algorithms, written out again here from their definitions:
  * splitmix64 fills the state, xoshiro256** steps it. */

@@ -8,16 +8,7 @@
 #include <string.h>                         /* strstr, strcmp */
 #include "dem_core/dumbbell.h"              /* geometry and compliance */
 #include "host/specimen/specimen_elastic.h" /* the unit under test */
-
-#define assert_close(a, b, tol) assert_close_((a), (b), (tol), #a, __FILE__, __LINE__)
-static void assert_close_(double a, double b, double tol, const char *what, const char *file,
-                          int line)
-{
-    if (!(fabs(a - b) <= tol)) {
-        print_error("%s = %.17g, expected %.17g +/- %g\n", what, a, b, tol);
-        _fail(file, line);
-    }
-}
+#include "tests/test_util.h"                /* assert_close */
 
 static const double E = 60e6, S = 1.09e6; /* fresh pith, the paper's averages */
 
