@@ -40,15 +40,19 @@ DEM_OBJ  := $(DEM_SRC:%.c=$(BUILD)/%.o)
 HOST_OBJ := $(HOST_SRC:%.c=$(BUILD)/%.o)
 MOCK_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(wildcard tests/mocks/*.c))
 
-# Unit tests: tests/unit/test_fw_*.c run the firmware against the mocked HAL
+# Tests: tests/unit/ mirrors the source tree (tests/unit/firmware/test_motion.c
+# tests firmware/motion.c, tests/unit/host/plant/ the plant room ...) and the
+# folder is the link group: firmware/ runs the firmware against the mocked HAL
 # (and proto_text.o: the failure messages of tests/analysis_ref.h name methods
-# and results); test_dem_*.c the DEM core alone; every other test links the
-# whole host side.
-FW_TESTS   := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(wildcard tests/unit/test_fw_*.c))
-DEM_TESTS  := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(wildcard tests/unit/test_dem_*.c))
-HOST_TESTS := $(filter-out $(FW_TESTS) $(DEM_TESTS),\
-              $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(wildcard tests/unit/test_*.c)))
-INT_TESTS  := $(patsubst tests/integration/%.c,$(BUILD)/tests/%,$(wildcard tests/integration/test_*.c))
+# and results); dem_core/ the DEM core alone; hal/, proto/, host/*/ and
+# tests/integration/ link the whole host side. The binary of tests/X/test_y.c
+# is build/tests/X/test_y (tests/README.md).
+UNIT_SRC   := $(sort $(wildcard tests/unit/*/test_*.c tests/unit/*/*/test_*.c))
+$(if $(wildcard tests/unit/*.c),$(error tests/unit/ takes its tests in the folder of the source they test: $(wildcard tests/unit/*.c)))
+FW_TESTS   := $(patsubst %.c,$(BUILD)/%,$(filter tests/unit/firmware/%,$(UNIT_SRC)))
+DEM_TESTS  := $(patsubst %.c,$(BUILD)/%,$(filter tests/unit/dem_core/%,$(UNIT_SRC)))
+HOST_TESTS := $(patsubst %.c,$(BUILD)/%,$(filter-out tests/unit/firmware/% tests/unit/dem_core/%,$(UNIT_SRC)))
+INT_TESTS  := $(patsubst %.c,$(BUILD)/%,$(sort $(wildcard tests/integration/test_*.c)))
 BENCH_BIN  := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 
 .PHONY: all test bench check-firmware clean deps run
@@ -74,16 +78,16 @@ $(BUILD)/libtensile.a: $(PROTO_OBJ) $(FW_OBJ) $(HAL_OBJ) $(SIM_OBJ) $(DEM_OBJ) $
 $(BUILD)/tensile: $(BUILD)/host/cli/main.o $(BUILD)/libtensile.a
 	$(CC) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)
 
-$(FW_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(PROTO_OBJ) $(PROTO_TEXT_SRC:%.c=$(BUILD)/%.o) $(FW_OBJ) $(MOCK_OBJ) $(HAL_OBJ)
+$(FW_TESTS): $(BUILD)/%: %.c $(PROTO_OBJ) $(PROTO_TEXT_SRC:%.c=$(BUILD)/%.o) $(FW_OBJ) $(MOCK_OBJ) $(HAL_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lmsgpackc -lm
-$(DEM_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(DEM_OBJ)
+$(DEM_TESTS): $(BUILD)/%: %.c $(DEM_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lm $(OPENMP)
-$(HOST_TESTS): $(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libtensile.a
+$(HOST_TESTS): $(BUILD)/%: %.c $(BUILD)/libtensile.a
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka $(LDLIBS_HOST)
-$(INT_TESTS): $(BUILD)/tests/%: tests/integration/%.c $(BUILD)/libtensile.a
+$(INT_TESTS): $(BUILD)/%: %.c $(BUILD)/libtensile.a
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka $(LDLIBS_HOST)
 $(BENCH_BIN): $(BUILD)/bench/%: bench/%.c $(BUILD)/libtensile.a

@@ -3,7 +3,7 @@
  * The reference computes every result the firmware's analysis reports from
  * samples at full rate (no record, no fixed point, its own code), by the
  * definitions in docs/analysis.md; the curves are analytic, so each result
- * has a known value too. Used by tests/unit/test_fw_analysis_methods.c (the
+ * has a known value too. Used by tests/unit/firmware/test_analysis_methods.c (the
  * analysis fed directly) and tests/integration/test_analysis.c (the same
  * curves through the whole machine as a CSV specimen). */
 #ifndef ANALYSIS_REF_H

@@ -1,6 +1,7 @@
 # tools/cross.mk - the aarch64 cross build, included from the Makefile.
 #   make cross-aarch64   builds build-aarch64/tensile and the DEM unit tests
-#                        (build-aarch64/tests/test_dem_*) for 64-bit Arm Linux;
+#                        (the Makefile's DEM_TESTS, tests/unit/dem_core/, in
+#                        build-aarch64/tests/unit/dem_core/) for 64-bit Arm Linux;
 # tests/cross/test_aarch64_qemu.sh runs them under qemu-aarch64 (make test).
 #
 # The flags are the native build's own variables (CFLAGS_DEM, CFLAGS_HOST,
@@ -28,7 +29,7 @@ XOMP      := $(filter -fopenmp,$(CFLAGS_DEM) $(CFLAGS_HOST) $(LDFLAGS))
 X_DEM_OBJ  := $(DEM_SRC:%.c=$(XBUILD)/%.o)
 X_OBJ      := $(PROTO_SRC:%.c=$(XBUILD)/%.o) $(FW_SRC:%.c=$(XBUILD)/%.o) $(HAL_SRC:%.c=$(XBUILD)/%.o) \
               $(SIM_SRC:%.c=$(XBUILD)/%.o) $(X_DEM_OBJ) $(HOST_SRC:%.c=$(XBUILD)/%.o)
-X_DEM_TESTS := $(patsubst tests/unit/%.c,$(XBUILD)/tests/%,$(wildcard tests/unit/test_dem_*.c))
+X_DEM_TESTS := $(DEM_TESTS:$(BUILD)/%=$(XBUILD)/%)
 X_LINKS    := $(XSONAMES:%=$(XBUILD)/lib/%)
 
 .PHONY: cross-aarch64 cross-aarch64-clean
@@ -57,7 +58,7 @@ $(XBUILD)/libtensile.a: $(X_OBJ)
 	rm -f $@ && $(XCROSS)ar rcs $@ $^
 $(XBUILD)/tensile: $(XBUILD)/host/cli/main.o $(XBUILD)/libtensile.a | $(X_LINKS)
 	$(XCC) $(XOMP) -o $@ $^ -L$(XBUILD)/lib $(LDLIBS_HOST)
-$(X_DEM_TESTS): $(XBUILD)/tests/%: tests/unit/%.c $(X_DEM_OBJ) | $(X_LINKS)
+$(X_DEM_TESTS): $(XBUILD)/%: %.c $(X_DEM_OBJ) | $(X_LINKS)
 	@mkdir -p $(@D)
 	$(XCC) $(call xflags,$(CFLAGS_HOST)) $(XOMP) -o $@ $(filter %.c %.o,$^) -L$(XBUILD)/lib -lcmocka -lm
 

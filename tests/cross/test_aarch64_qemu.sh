@@ -7,8 +7,9 @@
 # 25 mm/min (the whole sequence, a fifth of the machine time: about 70 s under
 # qemu, 5 mm/min takes five minutes), which must exit 0 and give the native
 # x86-64 run's results.csv, curve.csv and can.log byte for byte.
-# TENSILE_AARCH64_TESTS=all runs every DEM unit test on both paths (scalar and
-# neon; about 30 minutes under qemu), or name them: "test_dem_bond ...".
+# TENSILE_AARCH64_TESTS=all runs every DEM unit test (tests/unit/dem_core/) on
+# both paths (scalar and neon; about 30 minutes under qemu), or name them:
+# "test_dem_bond ...".
 # Skips (77) where the cross compiler, qemu-aarch64 or the arm64 libraries are
 # missing (TENSILE_DEPS=all tools/deps.sh installs them, .ci/run does).
 set -u
@@ -47,20 +48,20 @@ qemu_test() { # ENV... BINARY: one test binary under qemu-aarch64
     fi
 }
 if [ -z "${TENSILE_AARCH64_TESTS:-}" ]; then
-    qemu_test CMOCKA_TEST_FILTER='neon*' qemu-aarch64 build-aarch64/tests/test_dem_kernel
+    qemu_test CMOCKA_TEST_FILTER='neon*' qemu-aarch64 build-aarch64/tests/unit/dem_core/test_dem_kernel
     grep -q '^\[       OK \] neon_gives_the_scalar_bits' "$tmp/log" ||
         { echo "FAIL: the NEON path was not compared with the scalar one"; fails=$((fails + 1)); }
-    qemu_test qemu-aarch64 build-aarch64/tests/test_dem_bond
-    qemu_test qemu-aarch64 build-aarch64/tests/test_dem_vtk
+    qemu_test qemu-aarch64 build-aarch64/tests/unit/dem_core/test_dem_bond
+    qemu_test qemu-aarch64 build-aarch64/tests/unit/dem_core/test_dem_vtk
 else
     tests=""
     if [ "$TENSILE_AARCH64_TESTS" = all ]; then
-        for c in tests/unit/test_dem_*.c; do tests="$tests $(basename "$c" .c)"; done
+        for c in tests/unit/dem_core/test_*.c; do tests="$tests $(basename "$c" .c)"; done
     else
         tests=$TENSILE_AARCH64_TESTS
     fi
     for simd in scalar neon; do
-        for t in $tests; do qemu_test TENSILE_SIMD=$simd qemu-aarch64 "build-aarch64/tests/$t"; done
+        for t in $tests; do qemu_test TENSILE_SIMD=$simd qemu-aarch64 "build-aarch64/tests/unit/dem_core/$t"; done
     done
 fi
 

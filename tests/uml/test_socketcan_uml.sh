@@ -4,7 +4,7 @@
 # in a User-Mode-Linux guest on vcan0. Skips (77) where no guest can run.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
-bin=build/tests/test_can_socketcan
+bin=build/tests/unit/hal/test_can_socketcan
 [ -x "$bin" ] || make -s "$bin" >/dev/null || exit 1
 # TENSILE_VCAN makes the binary fail, not skip, when vcan0 cannot be opened.
 exec tools/uml/run.sh -t 60 -e TENSILE_VCAN=vcan0 -- "$bin"

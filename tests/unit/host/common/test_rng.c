@@ -1,4 +1,4 @@
-/* test_plant_rng.c - the plant's random numbers: reference sequence, distributions, the libm-free log. */
+/* test_rng.c - the plant's random numbers: reference sequence, distributions, the libm-free log. */
 #include <setjmp.h>          /* jmp_buf, for cmocka */
 #include <stdarg.h>          /* va_list, for cmocka */
 #include <stddef.h>          /* size_t, for cmocka */

@@ -1,4 +1,4 @@
-/* test_fw_telemetry.c - SYNC counter, telemetry samples, STATUS and result set; their order on the bus. */
+/* test_telemetry.c - SYNC counter, telemetry samples, STATUS and result set; their order on the bus. */
 #include <setjmp.h>                 /* for cmocka.h */
 #include <stdarg.h>                 /* for cmocka.h */
 #include <stddef.h>                 /* for cmocka.h */

@@ -1,4 +1,4 @@
-/* test_fw_motion.c - exact-rate reference, position loop, jog, return and stop. */
+/* test_motion.c - exact-rate reference, position loop, jog, return and stop. */
 #include <setjmp.h>          /* for cmocka.h */
 #include <stdarg.h>          /* for cmocka.h */
 #include <stddef.h>          /* for cmocka.h */

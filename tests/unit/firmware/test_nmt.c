@@ -1,4 +1,4 @@
-/* test_fw_nmt.c - NMT slave and heartbeat: the module, then through the controller. */
+/* test_nmt.c - NMT slave and heartbeat: the module, then through the controller. */
 #include <setjmp.h>                 /* for cmocka.h */
 #include <stdarg.h>                 /* for cmocka.h */
 #include <stddef.h>                 /* for cmocka.h */

@@ -1,4 +1,4 @@
-/* test_fw_safety.c - every fault: its own EMCY, motor off within 2 ticks, FAULT until cleared. */
+/* test_safety.c - every fault: its own EMCY, motor off within 2 ticks, FAULT until cleared. */
 #include <setjmp.h>                 /* for cmocka.h */
 #include <stdarg.h>                 /* for cmocka.h */
 #include <stddef.h>                 /* for cmocka.h */

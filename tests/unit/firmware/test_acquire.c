@@ -1,4 +1,4 @@
-/* test_fw_acquire.c - calibration, position, tare, filter, extension against double references. */
+/* test_acquire.c - calibration, position, tare, filter, extension against double references. */
 #include <setjmp.h>           /* for cmocka.h */
 #include <stdarg.h>           /* for cmocka.h */
 #include <stddef.h>           /* for cmocka.h */

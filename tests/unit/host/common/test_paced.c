@@ -1,4 +1,4 @@
-/* test_can_paced.c - the paced clock's bookkeeping with made-up times (no
+/* test_paced.c - the paced clock's bookkeeping with made-up times (no
  * clock is read, nothing is timed): percentiles against a sorted reference,
  * missed deadlines, deadlines that never drift. */
 #include <sched.h>              /* sched_getscheduler, SCHED_OTHER */

@@ -1,4 +1,4 @@
-/* test_plant_specimen.c - the elastic-brittle dumb-bell: stiffness, break at strength, refusals. */
+/* test_specimen_elastic.c - the elastic-brittle dumb-bell: stiffness, break at strength, refusals. */
 #include <setjmp.h>                         /* jmp_buf, for cmocka */
 #include <stdarg.h>                         /* va_list, for cmocka */
 #include <stddef.h>                         /* size_t, for cmocka */

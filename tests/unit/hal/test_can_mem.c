@@ -1,4 +1,4 @@
-/* test_bus_mem.c - the in-process bus keeps its documented delivery order. */
+/* test_can_mem.c - the in-process bus keeps its documented delivery order. */
 #include <stdarg.h>      /* cmocka */
 #include <stddef.h>      /* cmocka */
 #include <setjmp.h>      /* cmocka */

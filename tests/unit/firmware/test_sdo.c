@@ -1,4 +1,4 @@
-/* test_fw_sdo.c - the expedited SDO server: uploads, downloads, and aborts that change nothing. */
+/* test_sdo.c - the expedited SDO server: uploads, downloads, and aborts that change nothing. */
 #include <setjmp.h>                 /* for cmocka.h */
 #include <stdarg.h>                 /* for cmocka.h */
 #include <stddef.h>                 /* for cmocka.h */

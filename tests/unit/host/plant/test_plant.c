@@ -1,4 +1,4 @@
-/* test_plant_machine.c - the whole plant: configuration, sensors, switches, fault injection, determinism. */
+/* test_plant.c - the whole plant: configuration, sensors, switches, fault injection, determinism. */
 #include <setjmp.h>                         /* jmp_buf, for cmocka */
 #include <stdarg.h>                         /* va_list, for cmocka */
 #include <stddef.h>                         /* size_t, for cmocka */

@@ -1,4 +1,4 @@
-/* test_fw_analysis.c - peak, strength, break point and quality bits against double references. */
+/* test_analysis.c - peak, strength, break point and quality bits against double references. */
 #include <setjmp.h>            /* for cmocka.h */
 #include <stdarg.h>            /* for cmocka.h */
 #include <stddef.h>            /* for cmocka.h */

@@ -1,4 +1,4 @@
-/* test_can_busload.c - the bus-load figures against a bit-level CAN encoder
+/* test_busload.c - the bus-load figures against a bit-level CAN encoder
  * written here (fields, CRC-15, real bit stuffing), and the machine's traffic
  * against the 50 % budget at 1 Mbit/s, decimating telemetry where needed. */
 #include <setjmp.h>               /* jmp_buf, for cmocka */

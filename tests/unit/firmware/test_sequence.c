@@ -1,4 +1,4 @@
-/* test_fw_sequence.c - the test sequence: command matrix alone, then a whole test on a scripted plant. */
+/* test_sequence.c - the test sequence: command matrix alone, then a whole test on a scripted plant. */
 #include <setjmp.h>                 /* for cmocka.h */
 #include <stdarg.h>                 /* for cmocka.h */
 #include <stddef.h>                 /* for cmocka.h */

@@ -1,4 +1,4 @@
-/* test_fw_fixed.c - saturating arithmetic and rounding division against double references. */
+/* test_fixed.c - saturating arithmetic and rounding division against double references. */
 #include <setjmp.h>         /* for cmocka.h */
 #include <stdarg.h>         /* for cmocka.h */
 #include <stddef.h>         /* for cmocka.h */

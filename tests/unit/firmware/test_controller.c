@@ -1,4 +1,4 @@
-/* test_fw_controller.c - the tick as a whole: bad frames dropped, one drive write per tick, the view. */
+/* test_controller.c - the tick as a whole: bad frames dropped, one drive write per tick, the view. */
 #include <setjmp.h>                 /* for cmocka.h */
 #include <stdarg.h>                 /* for cmocka.h */
 #include <stddef.h>                 /* for cmocka.h */

@@ -1,4 +1,4 @@
-/* test_fw_analysis_methods.c - modulus, toe, yield and strains on curves with known answers, against double references.
+/* test_analysis_methods.c - modulus, toe, yield and strains on curves with known answers, against double references.
  *
  * Each curve is analytic (linear; bilinear with a yield dip; bilinear without;
  * an exponential grip-slip toe), sampled as the controller samples it (1 kHz,
