@@ -1,4 +1,17 @@
-/* test_util.h - helpers the CMocka tests share (CMocka 1.1 compares floats only). */
+/* test_util.h - helpers the CMocka tests share (CMocka 1.1 compares floats only).
+ *
+ * tests/ (tests/README.md): unit/ the CMocka unit tests, in the folder of the
+ * source they test (unit/firmware/, unit/hal/, unit/proto/, unit/dem_core/,
+ * unit/host/<room>/), the folder also being the link group; integration/ the
+ * whole machine (lockstep runs, the CLI, the golden record); interop/ the
+ * nodes as processes over UDP and python-can; uml/ SocketCAN in a
+ * User-Mode-Linux guest; cross/ aarch64 under qemu; golden/ the recorded
+ * outputs test_golden.sh compares; mocks/ the HAL mock and harness of the
+ * firmware tests.
+ *
+ * One test alone, from the repository root: the binary of tests/X/test_y.c is
+ * build/tests/X/test_y, e.g. make build/tests/unit/firmware/test_motion &&
+ * build/tests/unit/firmware/test_motion. Include this after <cmocka.h>. */
 #ifndef TEST_UTIL_H
 #define TEST_UTIL_H
 
