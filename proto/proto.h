@@ -10,7 +10,7 @@
  * SDO 0x580/0x600+node, heartbeat 0x700+node. Every signal is little-endian
  * (Intel) and byte- or nibble-aligned, except RESULT's first two bytes, which
  * pack index, method and quality (5 + 5 + 6 bits). docs/tensile.dbc describes the same table
- * for outside tools; tests/unit/test_dbc.c keeps the two in step.
+ * for outside tools; tests/unit/proto/test_dbc.c keeps the two in step.
  *
  * Decoders take a frame (bytes + dlc) and return an error instead of trusting it. */
 #ifndef PROTO_H

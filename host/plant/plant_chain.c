@@ -30,7 +30,7 @@ static double slip_slope(const plant_chain_config_t *c, double force_n)
  *    update: warm-started from the last tick's force (a run at 5 mm/min on the
  *    default chain) 2 to 4 updates; from cold (F = 0) 6 for the default
  *    specimen and at most 12 for specimen stiffnesses from 1 to 1e8 N/m
- *    (tests/unit/test_plant_chain.c checks these figures). */
+ *    (tests/unit/host/plant/test_plant_chain.c checks these figures). */
 plant_chain_solution_t plant_chain_solve(const plant_chain_config_t *c, double x_m,
                                          const plant_chain_specimen_t *s)
 {
