@@ -56,7 +56,7 @@ INT_TESTS  := $(patsubst %.c,$(BUILD)/%,$(sort $(wildcard tests/integration/test
 BENCH_BIN  := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 
 .PHONY: all test bench check-firmware clean deps run
-all: $(BUILD)/tensile
+all: $(BUILD)/tensile $(BUILD)/layers.ok
 
 $(BUILD)/firmware/%.o: firmware/%.c
 	@mkdir -p $(@D)
@@ -74,6 +74,13 @@ $(BUILD)/%.o: %.c
 $(BUILD)/libtensile.a: $(PROTO_OBJ) $(FW_OBJ) $(HAL_OBJ) $(SIM_OBJ) $(DEM_OBJ) $(HOST_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
+
+# The house's rules (docs/architecture.md): an include up a floor, a call into a
+# folder that may not be used, or a circle of calls fails the build.
+$(BUILD)/layers.ok: tools/check_layers.sh $(PROTO_OBJ) $(FW_OBJ) $(HAL_OBJ) $(SIM_OBJ) $(DEM_OBJ) $(HOST_OBJ) \
+                    $(BUILD)/host/cli/main.o
+	@sh tools/check_layers.sh $(filter %.o,$^)
+	@touch $@
 
 $(BUILD)/tensile: $(BUILD)/host/cli/main.o $(BUILD)/libtensile.a
 	$(CC) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)

@@ -98,7 +98,7 @@ if [ $# -gt 0 ]; then
     fi
 fi
 if [ -s "$tmp_bad" ]; then
-    echo "check-layers: $(wc -l <"$tmp_bad") breaks of the house's rules (docs/architecture.md)"
+    echo "check-layers: FAILED: $(wc -l <"$tmp_bad" | tr -d ' ') of the house's rules broken (docs/architecture.md)"
     exit 1
 fi
 echo "check-layers: includes and calls follow docs/architecture.md${1:+, $# objects, no circle}"
