@@ -119,50 +119,6 @@ int dem_config_check(const dem_config_t *c, char *err, size_t len)
     return 0;
 }
 
-static int grow(void *pp, size_t cap, size_t elem)
-{
-    void **p = pp;
-    void *q = realloc(*p, (cap ? cap : 1) * elem);
-    if (q == NULL)
-        return -1;
-    *p = q;
-    return 0;
-}
-
-int dem_pairs_reserve(dem_pairs_t *p, size_t cap, int kind)
-{
-    if (kind < 0) {
-        void *arrays[] = { p->i, p->j, p->rest, p->lever, p->fsx, p->fsy, p->fsz, p->sn,
-                           p->ss, p->id, p->pr, p->pfx, p->pfy, p->pfz, p->mbx, p->mby,
-                           p->mbz, p->mt, p->t_break, p->mode };
-        for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++)
-            free(arrays[k]);
-        *p = (dem_pairs_t){ 0 };
-        return 0;
-    }
-    if (cap <= p->cap)
-        return 0;
-    int ok = grow(&p->i, cap, sizeof *p->i) == 0 && grow(&p->j, cap, sizeof *p->j) == 0 &&
-             grow(&p->rest, cap, sizeof *p->rest) == 0 && grow(&p->lever, cap, sizeof *p->lever) == 0 &&
-             grow(&p->fsx, cap, sizeof *p->fsx) == 0 && grow(&p->fsy, cap, sizeof *p->fsy) == 0 &&
-             grow(&p->fsz, cap, sizeof *p->fsz) == 0;
-    if (ok && (kind == DEM_PAIRS_BOND || kind == DEM_PAIRS_PBOND))
-        ok = grow(&p->sn, cap, sizeof *p->sn) == 0 && grow(&p->ss, cap, sizeof *p->ss) == 0 &&
-             grow(&p->id, cap, sizeof *p->id) == 0;
-    if (ok && kind == DEM_PAIRS_PBOND)
-        ok = grow(&p->pr, cap, sizeof *p->pr) == 0 && grow(&p->pfx, cap, sizeof *p->pfx) == 0 &&
-             grow(&p->pfy, cap, sizeof *p->pfy) == 0 && grow(&p->pfz, cap, sizeof *p->pfz) == 0 &&
-             grow(&p->mbx, cap, sizeof *p->mbx) == 0 && grow(&p->mby, cap, sizeof *p->mby) == 0 &&
-             grow(&p->mbz, cap, sizeof *p->mbz) == 0 && grow(&p->mt, cap, sizeof *p->mt) == 0;
-    if (ok && kind == DEM_PAIRS_BROKEN)
-        ok = grow(&p->id, cap, sizeof *p->id) == 0 && grow(&p->t_break, cap, sizeof *p->t_break) == 0 &&
-             grow(&p->mode, cap, sizeof *p->mode) == 0;
-    if (!ok)
-        return -1;
-    p->cap = cap;
-    return 0;
-}
-
 void dem_destroy(dem_t *d)
 {
     if (d == NULL)
@@ -187,10 +143,10 @@ void dem_destroy(dem_t *d)
     free(d->scratch);
     free(d->ps);
     dem_force_blocks_free(d);
-    dem_pairs_reserve(&d->bonds, 0, -1);
-    dem_pairs_reserve(&d->broken, 0, -1);
-    dem_pairs_reserve(&d->nbr, 0, -1);
-    dem_pairs_reserve(&d->nbr_spare, 0, -1);
+    dem_pairs_free(&d->bonds);
+    dem_pairs_free(&d->broken);
+    dem_pairs_free(&d->nbr);
+    dem_pairs_free(&d->nbr_spare);
     dem_grid_free(&d->grid);
     free(d);
 }
@@ -256,9 +212,9 @@ static void apply_mass_scale(dem_t *d)
 static int make_bonds(dem_t *d, uint64_t seed)
 {
     const dem_config_t *c = &d->cfg;
-    const int kind = c->bond_model == DEM_BOND_PARALLEL ? DEM_PAIRS_PBOND : DEM_PAIRS_BOND;
     dem_pairs_t *b = &d->bonds;
-    if (dem_pairs_reserve(b, 4 * d->n + 16, kind) != 0)
+    const int kind = b->kind;
+    if (dem_pairs_reserve(b, 4 * d->n + 16) != 0)
         return -1;
     if (c->bond_gap >= 0.0 && d->n > 1) {
         double lo[3] = { d->x[0], d->y[0], d->z[0] }, hi[3] = { d->x[0], d->y[0], d->z[0] };
@@ -297,21 +253,9 @@ static int make_bonds(dem_t *d, uint64_t seed)
                             double rmin = d->r[i] < d->r[j] ? d->r[i] : d->r[j];
                             if (dist - d->r[i] - d->r[j] > c->bond_gap * 0.5 * (d->r[i] + d->r[j]))
                                 continue;
-                            if (b->n == b->cap && dem_pairs_reserve(b, 2 * b->cap, kind) != 0)
+                            const size_t k = dem_pairs_push(b, (uint32_t)i, j);
+                            if (k == SIZE_MAX)
                                 return -1;
-                            size_t k = b->n++;
-                            /* Insertion keeps the particle's run sorted by j. */
-                            while (k > run && b->j[k - 1] > j) {
-                                b->i[k] = b->i[k - 1];
-                                b->j[k] = b->j[k - 1];
-                                b->rest[k] = b->rest[k - 1];
-                                b->lever[k] = b->lever[k - 1];
-                                if (kind == DEM_PAIRS_PBOND)
-                                    b->pr[k] = b->pr[k - 1];
-                                k--;
-                            }
-                            b->i[k] = (uint32_t)i;
-                            b->j[k] = j;
                             b->rest[k] = dist;
                             b->lever[k] = d->r[i] / (d->r[i] + d->r[j]);
                             if (kind == DEM_PAIRS_PBOND)
@@ -320,6 +264,7 @@ static int make_bonds(dem_t *d, uint64_t seed)
                     }
                 }
             }
+            dem_pairs_sort_run(b, run, b->n); /* each particle's run sorted by j */
         }
         /* Strengths and state once the order is final, so the draws follow it. */
         for (size_t k = 0; k < b->n; k++) {
@@ -364,7 +309,7 @@ static int make_bonds(dem_t *d, uint64_t seed)
     d->brk_mode = malloc(d->brk_cap * sizeof *d->brk_mode);
     if (d->brk_idx == NULL || d->brk_mode == NULL || d->scratch == NULL)
         return -1;
-    return dem_pairs_reserve(&d->broken, b->n / 8 + 16, DEM_PAIRS_BROKEN);
+    return dem_pairs_reserve(&d->broken, b->n / 8 + 16);
 }
 
 static void compute_forces(dem_t *d, bool energy);
@@ -404,6 +349,10 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
         goto oom;
     d->cfg = *cfg;
     d->path = path;
+    dem_pairs_init(&d->bonds, cfg->bond_model == DEM_BOND_PARALLEL ? DEM_PAIRS_PBOND : DEM_PAIRS_BOND);
+    dem_pairs_init(&d->broken, DEM_PAIRS_BROKEN);
+    dem_pairs_init(&d->nbr, DEM_PAIRS_CONTACT);
+    dem_pairs_init(&d->nbr_spare, DEM_PAIRS_CONTACT);
     d->threads_max = cfg->threads > 0 ? cfg->threads : dem_threads_available();
     d->slab_blocks = 1; /* until the contact bonds' blocks are made */
     d->adapt.on = cfg->threads == 0 && d->threads_max > 1;
@@ -598,51 +547,18 @@ void dem_particle_set_motion(dem_t *d, size_t id, const double vel[3], const dou
 static void retire_broken(dem_t *d)
 {
     dem_pairs_t *b = &d->bonds, *o = &d->broken;
-    const int pb = d->cfg.bond_model == DEM_BOND_PARALLEL;
     for (size_t q = d->nbrk; q-- > 0;) {
-        size_t k = d->brk_idx[q];
-        if (o->n == o->cap && dem_pairs_reserve(o, 2 * o->cap + 16, DEM_PAIRS_BROKEN) != 0)
+        const size_t m = dem_pairs_move(o, b, d->brk_idx[q]);
+        if (m == SIZE_MAX)
             break; /* out of memory: the bond stays, already at zero strength below */
-        size_t m = o->n++;
-        o->i[m] = b->i[k];
-        o->j[m] = b->j[k];
-        o->rest[m] = b->rest[k];
-        o->lever[m] = b->lever[k];
-        o->fsx[m] = b->fsx[k];
-        o->fsy[m] = b->fsy[k];
-        o->fsz[m] = b->fsz[k];
-        o->id[m] = b->id[k];
         o->t_break[m] = d->time;
         o->mode[m] = d->brk_mode[q];
         if (d->brk_mode[q] == 1)
             d->broken_tension++;
         else
             d->broken_shear++;
-        d->nbond[b->i[k]]--;
-        d->nbond[b->j[k]]--;
-        size_t last = --b->n;
-        if (k != last) {
-            b->i[k] = b->i[last];
-            b->j[k] = b->j[last];
-            b->rest[k] = b->rest[last];
-            b->lever[k] = b->lever[last];
-            b->fsx[k] = b->fsx[last];
-            b->fsy[k] = b->fsy[last];
-            b->fsz[k] = b->fsz[last];
-            b->sn[k] = b->sn[last];
-            b->ss[k] = b->ss[last];
-            b->id[k] = b->id[last];
-            if (pb) {
-                b->pr[k] = b->pr[last];
-                b->pfx[k] = b->pfx[last];
-                b->pfy[k] = b->pfy[last];
-                b->pfz[k] = b->pfz[last];
-                b->mbx[k] = b->mbx[last];
-                b->mby[k] = b->mby[last];
-                b->mbz[k] = b->mbz[last];
-                b->mt[k] = b->mt[last];
-            }
-        }
+        d->nbond[o->i[m]]--;
+        d->nbond[o->j[m]]--;
     }
     d->nbrk = 0;
 }
@@ -1027,35 +943,22 @@ double dem_group_response(dem_t *d, int g, int axis, double delta_m, long n)
         return NAN;
     /* Everything a few steps change, saved: particle state, the spring
      * histories of every list, the groups, the clock. */
-    const size_t np = d->n, nb = d->bonds.n, no = d->broken.n, nn = d->nbr.n;
-    const int pb = d->cfg.bond_model == DEM_BOND_PARALLEL;
+    const size_t np = d->n, no = d->broken.n;
     double *const parr[] = { d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz,
                              d->fx, d->fy, d->fz, d->tx, d->ty, d->tz };
     const size_t npa = sizeof parr / sizeof parr[0];
-    double *barr[10] = { d->bonds.fsx, d->bonds.fsy, d->bonds.fsz };
-    size_t nba = 3;
-    if (pb) {
-        double *extra[] = { d->bonds.pfx, d->bonds.pfy, d->bonds.pfz, d->bonds.mbx,
-                            d->bonds.mby, d->bonds.mbz, d->bonds.mt };
-        for (size_t k = 0; k < 7; k++)
-            barr[nba++] = extra[k];
-    }
-    double *save = malloc((npa * np + nba * nb + 3 * (no + nn) + 1) * sizeof *save);
+    dem_pairs_t *const lists[3] = { &d->bonds, &d->broken, &d->nbr };
+    size_t nstate = 0;
+    for (int l = 0; l < 3; l++)
+        nstate += dem_pairs_state_len(lists[l]);
+    double *save = malloc((npa * np + nstate + 1) * sizeof *save);
     if (save == NULL)
         return NAN;
     double *w = save;
     for (size_t a = 0; a < npa; a++, w += np)
         memcpy(w, parr[a], np * sizeof *w);
-    for (size_t a = 0; a < nba; a++, w += nb)
-        memcpy(w, barr[a], nb * sizeof *w);
-    double *const carr[6] = { d->broken.fsx, d->broken.fsy, d->broken.fsz,
-                              d->nbr.fsx, d->nbr.fsy, d->nbr.fsz };
-    for (size_t a = 0; a < 6; a++) {
-        size_t m = a < 3 ? no : nn;
-        if (m > 0) /* an empty list may have no arrays yet */
-            memcpy(w, carr[a], m * sizeof *w);
-        w += m;
-    }
+    for (int l = 0; l < 3; l++)
+        w = dem_pairs_state_save(lists[l], w);
     double gv[DEM_MAX_GROUPS][3], gw[DEM_MAX_GROUPS][3], gu[DEM_MAX_GROUPS][3];
     double gvl[DEM_MAX_GROUPS][3], gwl[DEM_MAX_GROUPS][3], gf[DEM_MAX_GROUPS][3], gfs[DEM_MAX_GROUPS][3];
     memcpy(gv, d->gv, sizeof gv);
@@ -1080,17 +983,11 @@ double dem_group_response(dem_t *d, int g, int axis, double delta_m, long n)
     const int clean = d->broken.n == no && d->rebuilds == rebuilds;
     double k = clean ? -(f[axis] - gf[g][axis]) / delta_m : NAN;
     if (clean) {
-        w = save;
-        for (size_t a = 0; a < npa; a++, w += np)
-            memcpy(parr[a], w, np * sizeof *w);
-        for (size_t a = 0; a < nba; a++, w += nb)
-            memcpy(barr[a], w, nb * sizeof *w);
-        for (size_t a = 0; a < 6; a++) {
-            size_t m = a < 3 ? no : nn;
-            if (m > 0)
-                memcpy(carr[a], w, m * sizeof *w);
-            w += m;
-        }
+        const double *r = save;
+        for (size_t a = 0; a < npa; a++, r += np)
+            memcpy(parr[a], r, np * sizeof *r);
+        for (int l = 0; l < 3; l++)
+            r = dem_pairs_state_load(lists[l], r);
         memcpy(d->gv, gv, sizeof gv);
         memcpy(d->gw, gw, sizeof gw);
         memcpy(d->gu, gu, sizeof gu);

@@ -261,23 +261,6 @@ static void unbond_flagged(const dem_t *d, dem_bond_block_t *blk, const bond_pas
     }
 }
 
-/* Applies perm (new position -> old, within [k0, k0 + n)) to one array. */
-static void permute_f64(double *a, size_t k0, const uint16_t *perm, size_t n)
-{
-    double t[DEM_BOND_BLOCK];
-    for (size_t q = 0; q < n; q++)
-        t[q] = a[k0 + perm[q]];
-    memcpy(a + k0, t, n * sizeof *t);
-}
-
-static void permute_u32(uint32_t *a, size_t k0, const uint16_t *perm, size_t n)
-{
-    uint32_t t[DEM_BOND_BLOCK];
-    for (size_t q = 0; q < n; q++)
-        t[q] = a[k0 + perm[q]];
-    memcpy(a + k0, t, n * sizeof *t);
-}
-
 /* Pass 2 asks at each bond whether it starts a new i. Sorted by i, the answers
  * follow the packing: the branch predictor learns their whole pattern for a
  * model of a few thousand spheres (it repeats every step) but not for fifty
@@ -294,7 +277,8 @@ static void order_bonds(dem_t *d)
         d->blocks[k0 / DEM_BOND_BLOCK].lo = k0 == 0 ? 0 : b->i[k0];
         /* The block's runs of one i (the bonds come sorted by i), then their
          * bonds run by run, shortest runs first, in i order within a length. */
-        uint16_t start[DEM_BOND_BLOCK], len[DEM_BOND_BLOCK], perm[DEM_BOND_BLOCK];
+        uint16_t start[DEM_BOND_BLOCK], len[DEM_BOND_BLOCK];
+        uint32_t perm[DEM_BOND_BLOCK];
         size_t nruns = 0, longest = 0;
         for (size_t q = 0; q < n;) {
             size_t e = q + 1;
@@ -310,13 +294,9 @@ static void order_bonds(dem_t *d)
             for (size_t r = 0; r < nruns; r++)
                 if (len[r] == l)
                     for (size_t q = 0; q < l; q++)
-                        perm[w++] = (uint16_t)(start[r] + q);
-        double *const f64[] = { b->rest, b->lever, b->fsx, b->fsy, b->fsz, b->sn, b->ss };
-        for (size_t a = 0; a < sizeof f64 / sizeof f64[0]; a++)
-            permute_f64(f64[a], k0, perm, n);
-        permute_u32(b->i, k0, perm, n);
-        permute_u32(b->j, k0, perm, n);
-        permute_u32(b->id, k0, perm, n);
+                        perm[w++] = (uint32_t)(start[r] + q);
+        double scratch[DEM_BOND_BLOCK];
+        dem_pairs_permute(b, k0, n, perm, scratch); /* each bond keeps its fields */
     }
 }
 

@@ -7,28 +7,8 @@
 #include <stdint.h>     /* uint32_t, uint64_t */
 #include "dem.h"        /* dem_config_t, DEM_MAX_GROUPS */
 #include "dem_grid.h"   /* dem_grid_t */
+#include "dem_pairs.h"  /* dem_pairs_t */
 #include "dem_simd.h"   /* dem_simd_t */
-
-/* Pairs with a shear history: intact bonds, broken bonds, neighbour pairs. SoA,
- * so that the force loops stream through memory. */
-typedef struct {
-    size_t n, cap;
-    uint32_t *i, *j;          /* internal particle indices, i < j */
-    double *rest;             /* rest length: bond's length when made, or ri + rj */
-    double *lever;            /* ri / (ri + rj): where along the axis the contact sits */
-    double *fsx, *fsy, *fsz;  /* shear force on i (contact spring) */
-    /* bonds only */
-    double *sn, *ss;          /* strengths: N (contact bond) or Pa (parallel bond) */
-    uint32_t *id;             /* bond id at creation (stable, for output) */
-    /* parallel bonds only */
-    double *pr;               /* bond radius */
-    double *pfx, *pfy, *pfz;  /* bond shear force on i */
-    double *mbx, *mby, *mbz;  /* bending moment on i */
-    double *mt;               /* twisting moment on i, along the axis */
-    /* broken bonds only */
-    double *t_break;          /* model time of the break */
-    uint8_t *mode;            /* 1 tension, 2 shear */
-} dem_pairs_t;
 
 /* Contact bonds go through the force passes in blocks of this many: a block's
  * pass-1 output stays in the first-level cache until pass 2 reads it, and the
@@ -179,14 +159,5 @@ void dem_force_clear_members(dem_t *d);
 /* The vector bond pass's records of spheres [i0, i1) from their arrays (none
  * where the scalar pass runs). */
 void dem_force_records(dem_t *d, size_t i0, size_t i1);
-
-/* dem.c: grows a pair list to cap, with the arrays its kind uses (DEM_PAIRS_*);
- * kind -1 frees it. 0, or -1 when out of memory (the list is unchanged). */
-int dem_pairs_reserve(dem_pairs_t *p, size_t cap, int kind);
-
-#define DEM_PAIRS_CONTACT 0
-#define DEM_PAIRS_BOND 1
-#define DEM_PAIRS_PBOND 2
-#define DEM_PAIRS_BROKEN 3
 
 #endif /* DEM_INTERNAL_H */

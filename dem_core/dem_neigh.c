@@ -5,7 +5,7 @@
  * of one rigid group. The list stays valid until some particle may have moved
  * half the skin (dem.c keeps that bound); the rebuild carries each surviving
  * pair's shear history over. */
-#include "dem_internal.h"   /* struct dem, dem_pairs_t, dem_pairs_reserve */
+#include "dem_internal.h"   /* struct dem, dem_pairs_t */
 
 static int ever_bonded(const dem_t *d, uint32_t i, uint32_t j)
 {
@@ -13,25 +13,6 @@ static int ever_bonded(const dem_t *d, uint32_t i, uint32_t j)
         if (d->adj[q] == j)
             return 1;
     return 0;
-}
-
-/* Sorts one particle's run of pairs by j (runs are short: insertion sort). */
-static void sort_run(dem_pairs_t *p, size_t lo, size_t hi)
-{
-    for (size_t a = lo + 1; a < hi; a++) {
-        uint32_t j = p->j[a];
-        double rest = p->rest[a], lever = p->lever[a];
-        size_t b = a;
-        while (b > lo && p->j[b - 1] > j) {
-            p->j[b] = p->j[b - 1];
-            p->rest[b] = p->rest[b - 1];
-            p->lever[b] = p->lever[b - 1];
-            b--;
-        }
-        p->j[b] = j;
-        p->rest[b] = rest;
-        p->lever[b] = lever;
-    }
 }
 
 int dem_neigh_build(dem_t *d)
@@ -59,7 +40,7 @@ int dem_neigh_build(dem_t *d)
     const dem_pairs_t *old = &d->nbr;
     dem_pairs_t *p = &d->nbr_spare;
     p->n = 0;
-    if (p->cap < old->cap && dem_pairs_reserve(p, old->cap, DEM_PAIRS_CONTACT) != 0)
+    if (p->cap < old->cap && dem_pairs_reserve(p, old->cap) != 0)
         return -1;
     const dem_grid_t *g = &d->grid;
     for (size_t i = 0; i < d->n; i++) {
@@ -88,19 +69,16 @@ int dem_neigh_build(dem_t *d)
                             continue;
                         if (ever_bonded(d, (uint32_t)i, j))
                             continue;
-                        if (p->n == p->cap &&
-                            dem_pairs_reserve(p, 2 * p->cap + 64, DEM_PAIRS_CONTACT) != 0)
+                        const size_t k = dem_pairs_push(p, (uint32_t)i, j);
+                        if (k == SIZE_MAX)
                             return -1;
-                        p->i[p->n] = (uint32_t)i;
-                        p->j[p->n] = j;
-                        p->rest[p->n] = rs;
-                        p->lever[p->n] = d->r[i] / rs;
-                        p->n++;
+                        p->rest[k] = rs;
+                        p->lever[k] = d->r[i] / rs;
                     }
                 }
             }
         }
-        sort_run(p, run, p->n);
+        dem_pairs_sort_run(p, run, p->n); /* the run by j */
     }
     /* Both lists are sorted by (i, j): merge to carry the histories. */
     for (size_t a = 0, b = 0; a < p->n; a++) {
