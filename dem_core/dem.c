@@ -217,52 +217,32 @@ static int make_bonds(dem_t *d, uint64_t seed)
     if (dem_pairs_reserve(b, 4 * d->n + 16) != 0)
         return -1;
     if (c->bond_gap >= 0.0 && d->n > 1) {
-        double lo[3] = { d->x[0], d->y[0], d->z[0] }, hi[3] = { d->x[0], d->y[0], d->z[0] };
-        for (size_t i = 1; i < d->n; i++) {
-            const double p[3] = { d->x[i], d->y[i], d->z[i] };
-            for (int k = 0; k < 3; k++) {
-                lo[k] = p[k] < lo[k] ? p[k] : lo[k];
-                hi[k] = p[k] > hi[k] ? p[k] : hi[k];
-            }
-        }
+        double lo[3], hi[3];
+        dem_grid_bounds(d->n, d->x, d->y, d->z, lo, hi);
         dem_grid_t *g = &d->grid;
         if (dem_grid_build(g, d->n, d->x, d->y, d->z, lo, hi, d->r_max * (2.0 + 2.0 * c->bond_gap)) != 0)
             return -1;
         dem_rng_t rng;
         dem_rng_seed(&rng, seed ^ 0x626f6e6473ULL); /* "bonds": a stream apart from the packing's */
         for (size_t i = 0; i < d->n; i++) {
-            int cc[3];
-            dem_grid_coords(g, d->x[i], d->y[i], d->z[i], cc);
-            size_t run = b->n;
-            for (int kz = cc[2] - 1; kz <= cc[2] + 1; kz++) {
-                if (kz < 0 || kz >= g->dims[2])
+            const size_t run = b->n;
+            dem_grid_walk_t w;
+            dem_grid_walk_start(&w, g, i, d->x[i], d->y[i], d->z[i]);
+            for (uint32_t j; dem_grid_walk_next(&w, &j);) {
+                if (i >= d->nfree && d->group[i] == d->group[j])
                     continue;
-                for (int ky = cc[1] - 1; ky <= cc[1] + 1; ky++) {
-                    if (ky < 0 || ky >= g->dims[1])
-                        continue;
-                    for (int kx = cc[0] - 1; kx <= cc[0] + 1; kx++) {
-                        if (kx < 0 || kx >= g->dims[0])
-                            continue;
-                        size_t cell = dem_grid_index(g, kx, ky, kz);
-                        for (uint32_t q = g->start[cell]; q < g->start[cell + 1]; q++) {
-                            uint32_t j = g->items[q];
-                            if (j <= i || (i >= d->nfree && d->group[i] == d->group[j]))
-                                continue;
-                            double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
-                            double dist = sqrt(ex * ex + ey * ey + ez * ez);
-                            double rmin = d->r[i] < d->r[j] ? d->r[i] : d->r[j];
-                            if (dist - d->r[i] - d->r[j] > c->bond_gap * 0.5 * (d->r[i] + d->r[j]))
-                                continue;
-                            const size_t k = dem_pairs_push(b, (uint32_t)i, j);
-                            if (k == SIZE_MAX)
-                                return -1;
-                            b->rest[k] = dist;
-                            b->lever[k] = d->r[i] / (d->r[i] + d->r[j]);
-                            if (kind == DEM_PAIRS_PBOND)
-                                b->pr[k] = c->pb_radius_mult * rmin;
-                        }
-                    }
-                }
+                double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
+                double dist = sqrt(ex * ex + ey * ey + ez * ez);
+                double rmin = d->r[i] < d->r[j] ? d->r[i] : d->r[j];
+                if (dist - d->r[i] - d->r[j] > c->bond_gap * 0.5 * (d->r[i] + d->r[j]))
+                    continue;
+                const size_t k = dem_pairs_push(b, (uint32_t)i, j);
+                if (k == SIZE_MAX)
+                    return -1;
+                b->rest[k] = dist;
+                b->lever[k] = d->r[i] / (d->r[i] + d->r[j]);
+                if (kind == DEM_PAIRS_PBOND)
+                    b->pr[k] = c->pb_radius_mult * rmin;
             }
             dem_pairs_sort_run(b, run, b->n); /* each particle's run sorted by j */
         }

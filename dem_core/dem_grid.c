@@ -61,6 +61,21 @@ int dem_grid_build(dem_grid_t *g, size_t n, const double *x, const double *y, co
     return 0;
 }
 
+void dem_grid_bounds(size_t n, const double *x, const double *y, const double *z, double lo[3],
+                     double hi[3])
+{
+    lo[0] = hi[0] = x[0];
+    lo[1] = hi[1] = y[0];
+    lo[2] = hi[2] = z[0];
+    for (size_t i = 1; i < n; i++) {
+        const double p[3] = { x[i], y[i], z[i] };
+        for (int k = 0; k < 3; k++) {
+            lo[k] = p[k] < lo[k] ? p[k] : lo[k];
+            hi[k] = p[k] > hi[k] ? p[k] : hi[k];
+        }
+    }
+}
+
 void dem_grid_free(dem_grid_t *g)
 {
     free(g->start);

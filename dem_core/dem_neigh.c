@@ -24,14 +24,8 @@ int dem_neigh_build(dem_t *d)
         d->fx[i] = d->fy[i] = d->fz[i] = d->tx[i] = d->ty[i] = d->tz[i] = 0.0;
         dem_member_follow(d, i, d->gv_last[g], d->gw_last[g]);
     }
-    double lo[3] = { d->x[0], d->y[0], d->z[0] }, hi[3] = { d->x[0], d->y[0], d->z[0] };
-    for (size_t i = 1; i < d->n; i++) {
-        const double p[3] = { d->x[i], d->y[i], d->z[i] };
-        for (int k = 0; k < 3; k++) {
-            lo[k] = p[k] < lo[k] ? p[k] : lo[k];
-            hi[k] = p[k] > hi[k] ? p[k] : hi[k];
-        }
-    }
+    double lo[3], hi[3];
+    dem_grid_bounds(d->n, d->x, d->y, d->z, lo, hi);
     const double reach_max = 2.0 * d->r_max + d->skin_m;
     if (dem_grid_build(&d->grid, d->n, d->x, d->y, d->z, lo, hi, reach_max) != 0)
         return -1;
@@ -45,38 +39,22 @@ int dem_neigh_build(dem_t *d)
     const dem_grid_t *g = &d->grid;
     for (size_t i = 0; i < d->n; i++) {
         const size_t run = p->n;
-        int c[3];
-        dem_grid_coords(g, d->x[i], d->y[i], d->z[i], c);
-        for (int kz = c[2] - 1; kz <= c[2] + 1; kz++) {
-            if (kz < 0 || kz >= g->dims[2])
+        dem_grid_walk_t w;
+        dem_grid_walk_start(&w, g, i, d->x[i], d->y[i], d->z[i]);
+        for (uint32_t j; dem_grid_walk_next(&w, &j);) {
+            if (i >= d->nfree && d->group[i] == d->group[j])
+                continue; /* one rigid group (j > i is a member too) */
+            double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
+            double rs = d->r[i] + d->r[j], reach = rs + d->skin_m;
+            if (ex * ex + ey * ey + ez * ez >= reach * reach)
                 continue;
-            for (int ky = c[1] - 1; ky <= c[1] + 1; ky++) {
-                if (ky < 0 || ky >= g->dims[1])
-                    continue;
-                for (int kx = c[0] - 1; kx <= c[0] + 1; kx++) {
-                    if (kx < 0 || kx >= g->dims[0])
-                        continue;
-                    size_t cell = dem_grid_index(g, kx, ky, kz);
-                    for (uint32_t q = g->start[cell]; q < g->start[cell + 1]; q++) {
-                        uint32_t j = g->items[q];
-                        if (j <= i)
-                            continue;
-                        if (i >= d->nfree && d->group[i] == d->group[j])
-                            continue; /* one rigid group (j > i is a member too) */
-                        double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
-                        double rs = d->r[i] + d->r[j], reach = rs + d->skin_m;
-                        if (ex * ex + ey * ey + ez * ez >= reach * reach)
-                            continue;
-                        if (ever_bonded(d, (uint32_t)i, j))
-                            continue;
-                        const size_t k = dem_pairs_push(p, (uint32_t)i, j);
-                        if (k == SIZE_MAX)
-                            return -1;
-                        p->rest[k] = rs;
-                        p->lever[k] = d->r[i] / rs;
-                    }
-                }
-            }
+            if (ever_bonded(d, (uint32_t)i, j))
+                continue;
+            const size_t k = dem_pairs_push(p, (uint32_t)i, j);
+            if (k == SIZE_MAX)
+                return -1;
+            p->rest[k] = rs;
+            p->lever[k] = d->r[i] / rs;
         }
         dem_pairs_sort_run(p, run, p->n); /* the run by j */
     }

@@ -285,40 +285,24 @@ int dem_pack_dumbbell(const dumbbell_t *g, const dem_pack_config_t *cfg, dem_pac
                 ref[3 * i] = x[i];
                 ref[3 * i + 1] = y[i];
                 ref[3 * i + 2] = z[i];
-                int c[3];
-                dem_grid_coords(&grid, x[i], y[i], z[i], c);
-                for (int kz = c[2] - 1; kz <= c[2] + 1; kz++) {
-                    if (kz < 0 || kz >= grid.dims[2])
+                dem_grid_walk_t w;
+                dem_grid_walk_start(&w, &grid, i, x[i], y[i], z[i]);
+                for (uint32_t j; dem_grid_walk_next(&w, &j);) {
+                    double ex = x[j] - x[i], ey = y[j] - y[i], ez = z[j] - z[i];
+                    double reach = r[i] + r[j] + skin;
+                    if (ex * ex + ey * ey + ez * ez >= reach * reach)
                         continue;
-                    for (int ky = c[1] - 1; ky <= c[1] + 1; ky++) {
-                        if (ky < 0 || ky >= grid.dims[1])
-                            continue;
-                        for (int kx = c[0] - 1; kx <= c[0] + 1; kx++) {
-                            if (kx < 0 || kx >= grid.dims[0])
-                                continue;
-                            size_t cell = dem_grid_index(&grid, kx, ky, kz);
-                            for (uint32_t q = grid.start[cell]; q < grid.start[cell + 1]; q++) {
-                                uint32_t j = grid.items[q];
-                                if (j <= i)
-                                    continue;
-                                double ex = x[j] - x[i], ey = y[j] - y[i], ez = z[j] - z[i];
-                                double reach = r[i] + r[j] + skin;
-                                if (ex * ex + ey * ey + ez * ez >= reach * reach)
-                                    continue;
-                                if (npair == pair_cap) {
-                                    size_t nc = pair_cap ? 2 * pair_cap : 8 * n + 64;
-                                    uint32_t *np = realloc(pairs, 2 * nc * sizeof *pairs);
-                                    if (np == NULL)
-                                        goto oom;
-                                    pairs = np;
-                                    pair_cap = nc;
-                                }
-                                pairs[2 * npair] = (uint32_t)i;
-                                pairs[2 * npair + 1] = j;
-                                npair++;
-                            }
-                        }
+                    if (npair == pair_cap) {
+                        size_t nc = pair_cap ? 2 * pair_cap : 8 * n + 64;
+                        uint32_t *np = realloc(pairs, 2 * nc * sizeof *pairs);
+                        if (np == NULL)
+                            goto oom;
+                        pairs = np;
+                        pair_cap = nc;
                     }
+                    pairs[2 * npair] = (uint32_t)i;
+                    pairs[2 * npair + 1] = j;
+                    npair++;
                 }
             }
             rebuild = 0;
