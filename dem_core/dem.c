@@ -1,13 +1,14 @@
-/* dem.c - the bonded-particle model: building it, stepping it, reading it (see dem.h). */
+/* dem.c - the bonded-particle model's life and its public API (see dem.h):
+ * building it, stepping it, probing and reading it. The work of a step is the
+ * other files': dem_integrate.c, dem_force.c, dem_bonds.c, dem_neigh.c. */
 #include "dem.h"
 #include <math.h>           /* sqrt, fabs, isfinite */
 #include <stdio.h>          /* snprintf */
-#include <stdlib.h>         /* calloc, realloc, free */
+#include <stdlib.h>         /* calloc, malloc, free */
 #include <string.h>         /* memset, memcpy */
-#include <time.h>           /* clock_gettime: the automatic thread count */
-#include "dem_grid.h"       /* dem_grid_t, the bond search */
+#include "dem_grid.h"       /* dem_grid_free */
 #include "dem_internal.h"   /* struct dem, the kernels */
-#include "dem_rng.h"        /* dem_rng_t, the strength scatter */
+#include "dem_pairs.h"      /* dem_pairs_t */
 #ifdef _OPENMP
 #include <omp.h>            /* omp_get_num_procs */
 #endif
@@ -208,92 +209,7 @@ static void apply_mass_scale(dem_t *d)
         d->dt = d->cfg.dt_safety * sqrt(d->cfg.mass_scale) * d->dt_crit1;
 }
 
-/* Bonds between every pair closer than the gap, stress free, sorted by (i, j). */
-static int make_bonds(dem_t *d, uint64_t seed)
-{
-    const dem_config_t *c = &d->cfg;
-    dem_pairs_t *b = &d->bonds;
-    const int kind = b->kind;
-    if (dem_pairs_reserve(b, 4 * d->n + 16) != 0)
-        return -1;
-    if (c->bond_gap >= 0.0 && d->n > 1) {
-        double lo[3], hi[3];
-        dem_grid_bounds(d->n, d->x, d->y, d->z, lo, hi);
-        dem_grid_t *g = &d->grid;
-        if (dem_grid_build(g, d->n, d->x, d->y, d->z, lo, hi, d->r_max * (2.0 + 2.0 * c->bond_gap)) != 0)
-            return -1;
-        dem_rng_t rng;
-        dem_rng_seed(&rng, seed ^ 0x626f6e6473ULL); /* "bonds": a stream apart from the packing's */
-        for (size_t i = 0; i < d->n; i++) {
-            const size_t run = b->n;
-            dem_grid_walk_t w;
-            dem_grid_walk_start(&w, g, i, d->x[i], d->y[i], d->z[i]);
-            for (uint32_t j; dem_grid_walk_next(&w, &j);) {
-                if (i >= d->nfree && d->group[i] == d->group[j])
-                    continue;
-                double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
-                double dist = sqrt(ex * ex + ey * ey + ez * ez);
-                double rmin = d->r[i] < d->r[j] ? d->r[i] : d->r[j];
-                if (dist - d->r[i] - d->r[j] > c->bond_gap * 0.5 * (d->r[i] + d->r[j]))
-                    continue;
-                const size_t k = dem_pairs_push(b, (uint32_t)i, j);
-                if (k == SIZE_MAX)
-                    return -1;
-                b->rest[k] = dist;
-                b->lever[k] = d->r[i] / (d->r[i] + d->r[j]);
-                if (kind == DEM_PAIRS_PBOND)
-                    b->pr[k] = c->pb_radius_mult * rmin;
-            }
-            dem_pairs_sort_run(b, run, b->n); /* each particle's run sorted by j */
-        }
-        /* Strengths and state once the order is final, so the draws follow it. */
-        for (size_t k = 0; k < b->n; k++) {
-            double mn = kind == DEM_PAIRS_PBOND ? c->pb_sigma_pa : c->nbond_n;
-            double ms = kind == DEM_PAIRS_PBOND ? c->pb_tau_pa : c->sbond_n;
-            if (c->strength_cov > 0.0) {
-                /* Normal scatter, floored so that no bond is born broken. */
-                double a = 1.0 + c->strength_cov * dem_rng_normal(&rng);
-                double s = 1.0 + c->strength_cov * dem_rng_normal(&rng);
-                mn *= a > 1e-3 ? a : 1e-3;
-                ms *= s > 1e-3 ? s : 1e-3;
-            }
-            b->sn[k] = mn;
-            b->ss[k] = ms;
-            b->id[k] = (uint32_t)k;
-            b->fsx[k] = b->fsy[k] = b->fsz[k] = 0.0;
-            if (kind == DEM_PAIRS_PBOND)
-                b->pfx[k] = b->pfy[k] = b->pfz[k] = b->mbx[k] = b->mby[k] = b->mbz[k] = b->mt[k] = 0.0;
-        }
-    }
-    d->bonds_made = b->n;
-    /* Who was ever bonded to whom (CSR over i), to keep them off the neighbour list. */
-    d->adj_start = calloc(d->n + 1, sizeof *d->adj_start);
-    d->adj = malloc((b->n ? b->n : 1) * sizeof *d->adj);
-    if (d->adj_start == NULL || d->adj == NULL)
-        return -1;
-    for (size_t k = 0; k < b->n; k++) {
-        d->adj_start[b->i[k] + 1]++;
-        d->nbond[b->i[k]]++;
-        d->nbond[b->j[k]]++;
-    }
-    for (size_t i = 0; i < d->n; i++)
-        d->adj_start[i + 1] += d->adj_start[i];
-    for (size_t k = 0; k < b->n; k++)
-        d->adj[k] = b->j[k]; /* sorted by i already, so position k is its slot */
-    /* The contact-bond pass works in blocks and sums runs; the parallel one does not. */
-    if (kind == DEM_PAIRS_BOND && dem_force_blocks_make(d) != 0)
-        return -1;
-    d->scratch = malloc((size_t)d->threads_max * 8 * DEM_BOND_BLOCK * sizeof *d->scratch);
-    d->brk_cap = b->n + 1;
-    d->brk_idx = malloc(d->brk_cap * sizeof *d->brk_idx);
-    d->brk_mode = malloc(d->brk_cap * sizeof *d->brk_mode);
-    if (d->brk_idx == NULL || d->brk_mode == NULL || d->scratch == NULL)
-        return -1;
-    return dem_pairs_reserve(&d->broken, b->n / 8 + 16);
-}
-
 static void compute_forces(dem_t *d, bool energy);
-static double strain_energy(const dem_t *d);
 
 dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed, char *err,
                   size_t err_len)
@@ -394,7 +310,7 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
         }
     }
     d->skin_m = cfg->skin * rsum / (double)n;
-    if (make_bonds(d, seed) != 0)
+    if (dem_bonds_make(d, seed) != 0)
         goto oom;
     d->dt_crit1 = critical_dt_at_unit_scale(d);
     if (!(d->dt_crit1 > 0.0) || (!(d->dt_crit1 < INFINITY) && !(cfg->dt_s > 0.0))) {
@@ -522,207 +438,6 @@ void dem_particle_set_motion(dem_t *d, size_t id, const double vel[3], const dou
     d->wz[i] = spin ? spin[2] : 0.0;
 }
 
-/* Moves the bonds that broke this step to the broken list (they stay there as
- * contacts for good), largest index first so the swap-remove keeps the rest. */
-static void retire_broken(dem_t *d)
-{
-    dem_pairs_t *b = &d->bonds, *o = &d->broken;
-    for (size_t q = d->nbrk; q-- > 0;) {
-        const size_t m = dem_pairs_move(o, b, d->brk_idx[q]);
-        if (m == SIZE_MAX)
-            break; /* out of memory: the bond stays, already at zero strength below */
-        o->t_break[m] = d->time;
-        o->mode[m] = d->brk_mode[q];
-        if (d->brk_mode[q] == 1)
-            d->broken_tension++;
-        else
-            d->broken_shear++;
-        d->nbond[o->i[m]]--;
-        d->nbond[o->j[m]]--;
-    }
-    d->nbrk = 0;
-}
-
-/* One velocity component's kick with Cundall's damping, -alpha |F| sign(v),
- * where v is the full-step estimate v(n-1/2) + dt/2 a(n): F (1 - alpha sign(F v)). */
-static inline double kick(double f, double v, double inv, double dt, double alpha)
-{
-    double s = f * (v + 0.5 * dt * f * inv);
-    double sg = (double)((s > 0.0) - (s < 0.0));
-    return v + dt * f * (1.0 - alpha * sg) * inv;
-}
-
-/* The particle arrays of kick_drift, as parameters (GCC takes restrict from those). */
-#define KICK_PARAMS                                                                                \
-    double *restrict x, double *restrict y, double *restrict z, double *restrict vx,               \
-        double *restrict vy, double *restrict vz, double *restrict wx, double *restrict wy,        \
-        double *restrict wz, double *restrict fx, double *restrict fy, double *restrict fz,        \
-        double *restrict tx, double *restrict ty, double *restrict tz, const double *restrict im,  \
-        const double *restrict ii, const double *restrict rw
-#define KICK_ARGS x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, im, ii, rw
-
-/* Kick and drift of the free particles [i0, i1) with local damping about the
- * reference velocity ra + w rd; the forces, used, are cleared for the next
- * step's sums (one pass instead of two). Returns the largest speed squared.
- * With energy, each particle's m v(n-1/2).v(n+1/2) (translation and rotation)
- * goes to ke[i]: the kinetic energy's terms, from the one pass. */
-__attribute__((always_inline)) static inline double
-kick_drift_body(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS, const double ra[3],
-                const double rd[3], double *restrict ke, const bool energy)
-{
-    const double ra0 = ra[0], ra1 = ra[1], ra2 = ra[2], rd0 = rd[0], rd1 = rd[1], rd2 = rd[2];
-    /* The largest v^2 as the largest bit pattern: for doubles >= 0 the order is the
-     * same, and an integer maximum is a reduction the vectoriser takes. */
-    uint64_t vmax2_bits = 0;
-    for (size_t i = i0; i < i1; i++) {
-        const double w = rw[i];
-        const double rx = ra0 + w * rd0, ry = ra1 + w * rd1, rz = ra2 + w * rd2;
-        const double nvx = rx + kick(fx[i], vx[i] - rx, im[i], dt, alpha);
-        const double nvy = ry + kick(fy[i], vy[i] - ry, im[i], dt, alpha);
-        const double nvz = rz + kick(fz[i], vz[i] - rz, im[i], dt, alpha);
-        const double nwx = kick(tx[i], wx[i], ii[i], dt, alpha);
-        const double nwy = kick(ty[i], wy[i], ii[i], dt, alpha);
-        const double nwz = kick(tz[i], wz[i], ii[i], dt, alpha);
-        if (energy)
-            ke[i] = (vx[i] * nvx + vy[i] * nvy + vz[i] * nvz) / im[i] +
-                    (wx[i] * nwx + wy[i] * nwy + wz[i] * nwz) / ii[i];
-        wx[i] = nwx;
-        wy[i] = nwy;
-        wz[i] = nwz;
-        fx[i] = fy[i] = fz[i] = tx[i] = ty[i] = tz[i] = 0.0;
-        vx[i] = nvx;
-        vy[i] = nvy;
-        vz[i] = nvz;
-        x[i] += dt * nvx;
-        y[i] += dt * nvy;
-        z[i] += dt * nvz;
-        const double v2 = nvx * nvx + nvy * nvy + nvz * nvz;
-        uint64_t bits;
-        memcpy(&bits, &v2, sizeof bits);
-        vmax2_bits = bits > vmax2_bits ? bits : vmax2_bits;
-    }
-    double vmax2;
-    memcpy(&vmax2, &vmax2_bits, sizeof vmax2);
-    return vmax2;
-}
-
-/* The kick-drift loop is plain arithmetic that the vectoriser takes: one copy
- * per instruction set of dem_simd.h, as for the bond pass, two of each so
- * that the steps without the energy have no test in their loop. Each particle
- * is computed alone, so every copy gives the same bits. */
-#define KICK_DRIFT(name, attrs)                                                                    \
-    attrs static double name(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS,          \
-                             const double ra[3], const double rd[3], double *restrict ke)         \
-    {                                                                                              \
-        return ke != NULL ? kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, ke, true)        \
-                          : kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, NULL, false);    \
-    }
-KICK_DRIFT(kick_drift_scalar, )
-#if defined(__x86_64__) && defined(__GNUC__)
-KICK_DRIFT(kick_drift_avx2, __attribute__((target("arch=x86-64-v3"))))
-KICK_DRIFT(kick_drift_avx512, __attribute__((target("arch=x86-64-v4"))))
-#endif
-
-typedef double (*kick_drift_fn)(size_t, size_t, double, double, KICK_PARAMS, const double[3],
-                                const double[3], double *restrict);
-
-/* Each path's copy (scalar, and NEON: aarch64's baseline build is its NEON copy). */
-static kick_drift_fn kick_drift_of(dem_simd_t path)
-{
-    static const kick_drift_fn copies[DEM_SIMD_PATHS] = {
-#if defined(__x86_64__) && defined(__GNUC__)
-        [DEM_SIMD_AVX2] = kick_drift_avx2,
-        [DEM_SIMD_AVX512] = kick_drift_avx512,
-#endif
-    };
-    return copies[path] != NULL ? copies[path] : kick_drift_scalar;
-}
-
-/* Spheres per kick-drift chunk: its arrays are still in the first-level cache
- * when the bond pass's records are written from them. */
-#define KICK_CHUNK 256
-
-/* Kick and drift of everything free, the group members following their
- * groups. Returns the largest speed (for the list's travel bound). */
-__attribute__((noinline)) static double integrate(dem_t *d, bool energy)
-{
-    const size_t nf = d->nfree;
-    double ra[3] = { 0.0, 0.0, 0.0 }, rd[3] = { 0.0, 0.0, 0.0 };
-    if (d->dref_w != NULL) {
-        for (int k = 0; k < 3; k++) {
-            ra[k] = d->gv[d->dref_a][k];
-            rd[k] = d->gv[d->dref_b][k] - ra[k];
-        }
-    }
-#define PARTICLE_ARRAYS                                                                            \
-    d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz, d->fx, d->fy, d->fz, d->tx, d->ty, \
-        d->tz, d->inv_m, d->inv_i, d->dref_w
-    const double dt = d->dt, alpha = d->cfg.damping;
-    const kick_drift_fn kd = kick_drift_of(d->path);
-    double *ke = energy ? d->ke_term : NULL;
-    /* The groups move first: their members' new state is set below by the
-     * thread that owns them. */
-    double gvmax2 = 0.0;
-    for (int g = 0; g < DEM_MAX_GROUPS; g++) {
-        double v2 = 0.0;
-        for (int k = 0; k < 3; k++) {
-            d->gu[g][k] += d->dt * d->gv[g][k];
-            v2 += d->gv[g][k] * d->gv[g][k];
-        }
-        if (d->gstart[g + 1] > d->gstart[g] && v2 > gvmax2)
-            gvmax2 = v2;
-    }
-    double vmax2 = 0.0; /* a maximum: the same in any order */
-#pragma omp parallel num_threads(d->threads) if (d->threads > 1 && nf > KICK_CHUNK) \
-    reduction(max : vmax2)
-    {
-#ifdef _OPENMP
-        const bool last = omp_get_thread_num() == omp_get_num_threads() - 1;
-#else
-        const bool last = true;
-#endif
-        /* Each thread the free spheres its bond blocks own, chunk by chunk. */
-        size_t p0 = 0, p1 = nf;
-#ifdef _OPENMP
-        if (omp_get_num_threads() > 1)
-            dem_force_thread_spheres(d, omp_get_thread_num(), omp_get_num_threads(), &p0, &p1);
-#endif
-        p1 = p1 < nf ? p1 : nf;
-        for (size_t c0 = p0; c0 < p1; c0 += KICK_CHUNK) {
-            const size_t c1 = p1 - c0 < KICK_CHUNK ? p1 : c0 + KICK_CHUNK;
-            const double v2 = kd(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd, ke);
-            vmax2 = v2 > vmax2 ? v2 : vmax2;
-            dem_force_records(d, c0, c1);
-        }
-        /* The group members in touch follow their groups, on the last thread:
-         * they are the last spheres, which its bond blocks own, so their state
-         * stays in its core's caches. They carry the velocity of the drift they
-         * just made: the force laws read it as the motion since the last step,
-         * as they do for free ones. */
-        if (last) {
-            for (size_t q = 0; q < d->nkin_live; q++) {
-                const size_t i = d->kin_live[q];
-                dem_member_follow(d, i, d->gv[d->group[i]], d->gw[d->group[i]]);
-                dem_force_records(d, i, i + 1);
-            }
-        }
-    }
-    vmax2 = gvmax2 > vmax2 ? gvmax2 : vmax2;
-#undef PARTICLE_ARRAYS
-    if (energy) {
-        /* 1/2 m v(n-1/2).v(n+1/2): the leapfrog's own kinetic energy at step n,
-         * which it conserves exactly for linear springs. */
-        double ke = 0.0;
-        for (size_t i = 0; i < nf; i++)
-            ke += d->ke_term[i];
-        d->energy.kinetic_j = 0.5 * ke;
-        d->energy.kinetic_real_j = 0.5 * ke / d->cfg.mass_scale;
-    }
-    memcpy(d->gv_last, d->gv, sizeof d->gv_last);
-    memcpy(d->gw_last, d->gw, sizeof d->gw_last);
-    return sqrt(vmax2);
-}
-
 /* Forces at the present positions, from zero: free particles and the group
  * members in touch; then the bonds that broke are retired and the reactions on
  * the groups summed. With energy, the strain energy at these positions is
@@ -747,7 +462,7 @@ static void compute_forces(dem_t *d, bool energy)
     if (energy)
         d->strain_next_j = 0.5 * e2;
     if (d->nbrk > 0)
-        retire_broken(d);
+        dem_bonds_retire(d);
     double gf[DEM_MAX_GROUPS][3] = { { 0.0 } };
     for (size_t q = 0; q < d->nkin_live; q++) {
         size_t i = d->kin_live[q];
@@ -759,60 +474,17 @@ static void compute_forces(dem_t *d, bool energy)
     memcpy(d->gf, gf, sizeof d->gf);
 }
 
-static double wall_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-/* With threads left to the model (0), every thread or one, whichever steps
- * faster now: on a busy machine a thread that waits at every pass for a core
- * makes the step many times slower than one thread alone. Only the speed
- * changes: any count gives the same bits. */
-static void adapt_threads(dem_t *d, long nsteps, double seconds)
-{
-    dem_thread_adapt_t *a = &d->adapt;
-    const int k = d->threads > 1, other = !k;
-    a->steps_on[k] += (uint64_t)nsteps;
-    a->win_s += seconds;
-    a->win_steps += (uint64_t)nsteps;
-    const bool known = a->cost_s[other] > 0.0;
-    const bool hopeless = a->trying && known && a->win_s > 2.0 * a->cost_s[other] * (double)a->win_steps;
-    if (!hopeless && a->win_steps < (a->trying ? ADAPT_TRY_STEPS : a->use_steps))
-        return;
-    a->cost_s[k] = a->win_s / (double)a->win_steps;
-    a->win_s = 0.0;
-    a->win_steps = 0;
-    if (!a->trying) { /* a long window ended: try the other count */
-        a->trying = true;
-        d->threads = other ? d->threads_max : 1;
-        return;
-    }
-    if (!known) { /* the first window: now measure the other count */
-        d->threads = other ? d->threads_max : 1;
-        return;
-    }
-    /* A try ended: keep the faster count, and wait longer after a losing try. */
-    const bool won = a->cost_s[k] < a->cost_s[other];
-    const int best = won ? k : other;
-    a->use_steps = won ? ADAPT_USE_STEPS
-                       : (a->use_steps * 2 > ADAPT_USE_MAX ? ADAPT_USE_MAX : a->use_steps * 2);
-    a->trying = false;
-    d->threads = best ? d->threads_max : 1;
-}
-
 /* One step is kick (with the forces at x(n)), drift to x(n+1), forces at x(n+1):
  * the leapfrog form of velocity Verlet. Between steps positions and forces agree,
  * and velocities are those of the last drift. */
 void dem_step(dem_t *d, long nsteps, bool energy)
 {
-    const double t0 = d->adapt.on ? wall_s() : 0.0;
+    const double t0 = d->adapt.on ? dem_wall_s() : 0.0;
     for (long s = 0; s < nsteps; s++) {
         const bool e = energy && s == nsteps - 1;
         if (e) /* at x(n), with the kick's kinetic: found by the last step's force pass */
-            d->energy.strain_j = nsteps > 1 ? d->strain_next_j : strain_energy(d);
-        double vmax = integrate(d, e);
+            d->energy.strain_j = nsteps > 1 ? d->strain_next_j : dem_force_strain_energy(d);
+        double vmax = dem_integrate(d, e);
         d->time += d->dt;
         d->steps++;
         d->travel_m += vmax * d->dt;
@@ -827,50 +499,7 @@ void dem_step(dem_t *d, long nsteps, bool energy)
         d->gf_steps++;
     }
     if (d->adapt.on)
-        adapt_threads(d, nsteps, wall_s() - t0);
-}
-
-/* Elastic energy of every bond and contact at the present positions:
- * 1/2 F^2 / k for each spring (normal from the distance, shear and moments from
- * their stored state). A pass of its own, for a dem_step of one step; longer
- * ones have the force pass before the last step sum the same terms. */
-static double strain_energy(const dem_t *d)
-{
-    const dem_config_t *c = &d->cfg;
-    const double kn = c->kn_n_per_m, ks = c->ks_n_per_m, pi = PI;
-    double e = 0.0;
-    const dem_pairs_t *b = &d->bonds;
-    for (size_t k = 0; k < b->n; k++) {
-        uint32_t i = b->i[k], j = b->j[k];
-        double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
-        double u = sqrt(ex * ex + ey * ey + ez * ez) - b->rest[k];
-        double fs2 = b->fsx[k] * b->fsx[k] + b->fsy[k] * b->fsy[k] + b->fsz[k] * b->fsz[k];
-        if (c->bond_model == DEM_BOND_PARALLEL) {
-            double R = b->pr[k], A = pi * R * R, I = 0.25 * pi * R * R * R * R, J = 2.0 * I;
-            double knb = c->pb_kn_pa_per_m * A, ksb = c->pb_ks_pa_per_m * A;
-            double pf2 = b->pfx[k] * b->pfx[k] + b->pfy[k] * b->pfy[k] + b->pfz[k] * b->pfz[k];
-            double mb2 = b->mbx[k] * b->mbx[k] + b->mby[k] * b->mby[k] + b->mbz[k] * b->mbz[k];
-            e += knb * u * u + pf2 / ksb + mb2 / (c->pb_kn_pa_per_m * I) +
-                 b->mt[k] * b->mt[k] / (c->pb_ks_pa_per_m * J);
-            if (u < 0.0)
-                e += kn * u * u + fs2 / ks;
-        } else {
-            e += kn * u * u + fs2 / ks;
-        }
-    }
-    const dem_pairs_t *lists[2] = { &d->broken, &d->nbr };
-    for (int l = 0; l < 2; l++) {
-        const dem_pairs_t *p = lists[l];
-        for (size_t k = 0; k < p->n; k++) {
-            uint32_t i = p->i[k], j = p->j[k];
-            double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
-            double u = sqrt(ex * ex + ey * ey + ez * ez) - p->rest[k];
-            if (u < 0.0)
-                e += kn * u * u + (p->fsx[k] * p->fsx[k] + p->fsy[k] * p->fsy[k] +
-                                   p->fsz[k] * p->fsz[k]) / ks;
-        }
-    }
-    return 0.5 * e;
+        dem_threads_adapt(d, nsteps, dem_wall_s() - t0);
 }
 
 int dem_set_simd(dem_t *d, dem_simd_t path, char *err, size_t err_len)

@@ -729,3 +729,46 @@ __attribute__((noinline)) void dem_force_contacts(dem_t *d, dem_pairs_t *p, doub
     if (strain2 != NULL)
         *strain2 = e;
 }
+
+/* Elastic energy of every bond and contact at the present positions:
+ * 1/2 F^2 / k for each spring (normal from the distance, shear and moments from
+ * their stored state). A pass of its own, for a dem_step of one step; longer
+ * ones have the force pass before the last step sum the same terms. */
+double dem_force_strain_energy(const dem_t *d)
+{
+    const dem_config_t *c = &d->cfg;
+    const double kn = c->kn_n_per_m, ks = c->ks_n_per_m, pi = 3.14159265358979323846;
+    double e = 0.0;
+    const dem_pairs_t *b = &d->bonds;
+    for (size_t k = 0; k < b->n; k++) {
+        uint32_t i = b->i[k], j = b->j[k];
+        double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
+        double u = sqrt(ex * ex + ey * ey + ez * ez) - b->rest[k];
+        double fs2 = b->fsx[k] * b->fsx[k] + b->fsy[k] * b->fsy[k] + b->fsz[k] * b->fsz[k];
+        if (c->bond_model == DEM_BOND_PARALLEL) {
+            double R = b->pr[k], A = pi * R * R, I = 0.25 * pi * R * R * R * R, J = 2.0 * I;
+            double knb = c->pb_kn_pa_per_m * A, ksb = c->pb_ks_pa_per_m * A;
+            double pf2 = b->pfx[k] * b->pfx[k] + b->pfy[k] * b->pfy[k] + b->pfz[k] * b->pfz[k];
+            double mb2 = b->mbx[k] * b->mbx[k] + b->mby[k] * b->mby[k] + b->mbz[k] * b->mbz[k];
+            e += knb * u * u + pf2 / ksb + mb2 / (c->pb_kn_pa_per_m * I) +
+                 b->mt[k] * b->mt[k] / (c->pb_ks_pa_per_m * J);
+            if (u < 0.0)
+                e += kn * u * u + fs2 / ks;
+        } else {
+            e += kn * u * u + fs2 / ks;
+        }
+    }
+    const dem_pairs_t *lists[2] = { &d->broken, &d->nbr };
+    for (int l = 0; l < 2; l++) {
+        const dem_pairs_t *p = lists[l];
+        for (size_t k = 0; k < p->n; k++) {
+            uint32_t i = p->i[k], j = p->j[k];
+            double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
+            double u = sqrt(ex * ex + ey * ey + ez * ez) - p->rest[k];
+            if (u < 0.0)
+                e += kn * u * u + (p->fsx[k] * p->fsx[k] + p->fsy[k] * p->fsy[k] +
+                                   p->fsz[k] * p->fsz[k]) / ks;
+        }
+    }
+    return 0.5 * e;
+}

@@ -140,12 +140,35 @@ static inline void dem_member_follow(dem_t *d, size_t i, const double v[3], cons
 /* dem_neigh.c: (re)builds the Verlet list of unbonded candidate pairs. */
 int dem_neigh_build(dem_t *d);
 
+/* dem_bonds.c: the bonds between every pair closer than the gap, stress free,
+ * sorted by (i, j), their strengths drawn from seed; who was ever bonded to
+ * whom; the contact bonds' blocks; room for the breaks. 0, or -1 when out of
+ * memory. */
+int dem_bonds_make(dem_t *d, uint64_t seed);
+/* The bonds the last force pass found broken (brk_idx, ascending) moved to the
+ * broken list. */
+void dem_bonds_retire(dem_t *d);
+
+/* dem_integrate.c: kick (with the forces of the last step) and drift of every
+ * free particle, the group members in touch following their groups. Returns
+ * the largest speed (for the list's travel bound). With energy, the kinetic
+ * energy goes to d->energy. */
+double dem_integrate(dem_t *d, bool energy);
+
+/* dem_threads.c: the automatic thread count told that nsteps took seconds
+ * (it may change d->threads); the clock it is measured with. */
+void dem_threads_adapt(dem_t *d, long nsteps, double seconds);
+double dem_wall_s(void);
+
 /* dem_force.c: forces and torques of every pair of a list added into f/t.
  * Where strain2 is not NULL, each pair's twice elastic energy (as strain_energy
  * in dem.c counts it, after this step's breaks) is added to *strain2. */
 void dem_force_bonds_contact(dem_t *d, double *strain2);
 void dem_force_bonds_parallel(dem_t *d, double *strain2);
 void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2);
+/* The elastic energy of every bond and contact at the present positions, in a
+ * pass of its own. */
+double dem_force_strain_energy(const dem_t *d);
 /* The contact bonds' blocks, and the bonds, sorted by i, ordered for the bond
  * pass: within each block, i's runs grouped by their length (each bond keeps
  * its fields). 0, or -1 when out of memory. */

@@ -1,0 +1,191 @@
+/* dem_integrate.c - the kick-drift: velocity Verlet in its leapfrog form, with
+ * spins and Cundall's local damping, one copy of its loop per instruction set;
+ * the group members follow their groups. The forces it kicks with are
+ * dem_force.c's. */
+#include <math.h>           /* sqrt */
+#include <stdbool.h>        /* bool */
+#include <string.h>         /* memcpy */
+#include "dem_internal.h"   /* struct dem, dem_member_follow, dem_force_records */
+#ifdef _OPENMP
+#include <omp.h>            /* omp_get_thread_num */
+#endif
+
+/* One velocity component's kick with Cundall's damping, -alpha |F| sign(v),
+ * where v is the full-step estimate v(n-1/2) + dt/2 a(n): F (1 - alpha sign(F v)). */
+static inline double kick(double f, double v, double inv, double dt, double alpha)
+{
+    double s = f * (v + 0.5 * dt * f * inv);
+    double sg = (double)((s > 0.0) - (s < 0.0));
+    return v + dt * f * (1.0 - alpha * sg) * inv;
+}
+
+/* The particle arrays of kick_drift, as parameters (GCC takes restrict from those). */
+#define KICK_PARAMS                                                                                \
+    double *restrict x, double *restrict y, double *restrict z, double *restrict vx,               \
+        double *restrict vy, double *restrict vz, double *restrict wx, double *restrict wy,        \
+        double *restrict wz, double *restrict fx, double *restrict fy, double *restrict fz,        \
+        double *restrict tx, double *restrict ty, double *restrict tz, const double *restrict im,  \
+        const double *restrict ii, const double *restrict rw
+#define KICK_ARGS x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, im, ii, rw
+
+/* Kick and drift of the free particles [i0, i1) with local damping about the
+ * reference velocity ra + w rd; the forces, used, are cleared for the next
+ * step's sums (one pass instead of two). Returns the largest speed squared.
+ * With energy, each particle's m v(n-1/2).v(n+1/2) (translation and rotation)
+ * goes to ke[i]: the kinetic energy's terms, from the one pass. */
+__attribute__((always_inline)) static inline double
+kick_drift_body(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS, const double ra[3],
+                const double rd[3], double *restrict ke, const bool energy)
+{
+    const double ra0 = ra[0], ra1 = ra[1], ra2 = ra[2], rd0 = rd[0], rd1 = rd[1], rd2 = rd[2];
+    /* The largest v^2 as the largest bit pattern: for doubles >= 0 the order is the
+     * same, and an integer maximum is a reduction the vectoriser takes. */
+    uint64_t vmax2_bits = 0;
+    for (size_t i = i0; i < i1; i++) {
+        const double w = rw[i];
+        const double rx = ra0 + w * rd0, ry = ra1 + w * rd1, rz = ra2 + w * rd2;
+        const double nvx = rx + kick(fx[i], vx[i] - rx, im[i], dt, alpha);
+        const double nvy = ry + kick(fy[i], vy[i] - ry, im[i], dt, alpha);
+        const double nvz = rz + kick(fz[i], vz[i] - rz, im[i], dt, alpha);
+        const double nwx = kick(tx[i], wx[i], ii[i], dt, alpha);
+        const double nwy = kick(ty[i], wy[i], ii[i], dt, alpha);
+        const double nwz = kick(tz[i], wz[i], ii[i], dt, alpha);
+        if (energy)
+            ke[i] = (vx[i] * nvx + vy[i] * nvy + vz[i] * nvz) / im[i] +
+                    (wx[i] * nwx + wy[i] * nwy + wz[i] * nwz) / ii[i];
+        wx[i] = nwx;
+        wy[i] = nwy;
+        wz[i] = nwz;
+        fx[i] = fy[i] = fz[i] = tx[i] = ty[i] = tz[i] = 0.0;
+        vx[i] = nvx;
+        vy[i] = nvy;
+        vz[i] = nvz;
+        x[i] += dt * nvx;
+        y[i] += dt * nvy;
+        z[i] += dt * nvz;
+        const double v2 = nvx * nvx + nvy * nvy + nvz * nvz;
+        uint64_t bits;
+        memcpy(&bits, &v2, sizeof bits);
+        vmax2_bits = bits > vmax2_bits ? bits : vmax2_bits;
+    }
+    double vmax2;
+    memcpy(&vmax2, &vmax2_bits, sizeof vmax2);
+    return vmax2;
+}
+
+/* The kick-drift loop is plain arithmetic that the vectoriser takes: one copy
+ * per instruction set of dem_simd.h, as for the bond pass, two of each so
+ * that the steps without the energy have no test in their loop. Each particle
+ * is computed alone, so every copy gives the same bits. */
+#define KICK_DRIFT(name, attrs)                                                                    \
+    attrs static double name(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS,          \
+                             const double ra[3], const double rd[3], double *restrict ke)         \
+    {                                                                                              \
+        return ke != NULL ? kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, ke, true)        \
+                          : kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, NULL, false);    \
+    }
+KICK_DRIFT(kick_drift_scalar, )
+#if defined(__x86_64__) && defined(__GNUC__)
+KICK_DRIFT(kick_drift_avx2, __attribute__((target("arch=x86-64-v3"))))
+KICK_DRIFT(kick_drift_avx512, __attribute__((target("arch=x86-64-v4"))))
+#endif
+
+typedef double (*kick_drift_fn)(size_t, size_t, double, double, KICK_PARAMS, const double[3],
+                                const double[3], double *restrict);
+
+/* Each path's copy (scalar, and NEON: aarch64's baseline build is its NEON copy). */
+static kick_drift_fn kick_drift_of(dem_simd_t path)
+{
+    static const kick_drift_fn copies[DEM_SIMD_PATHS] = {
+#if defined(__x86_64__) && defined(__GNUC__)
+        [DEM_SIMD_AVX2] = kick_drift_avx2,
+        [DEM_SIMD_AVX512] = kick_drift_avx512,
+#endif
+    };
+    return copies[path] != NULL ? copies[path] : kick_drift_scalar;
+}
+
+/* Spheres per kick-drift chunk: its arrays are still in the first-level cache
+ * when the bond pass's records are written from them. */
+#define KICK_CHUNK 256
+
+/* Kick and drift of everything free, the group members following their
+ * groups. Returns the largest speed (for the list's travel bound). */
+__attribute__((noinline)) double dem_integrate(dem_t *d, bool energy)
+{
+    const size_t nf = d->nfree;
+    double ra[3] = { 0.0, 0.0, 0.0 }, rd[3] = { 0.0, 0.0, 0.0 };
+    if (d->dref_w != NULL) {
+        for (int k = 0; k < 3; k++) {
+            ra[k] = d->gv[d->dref_a][k];
+            rd[k] = d->gv[d->dref_b][k] - ra[k];
+        }
+    }
+#define PARTICLE_ARRAYS                                                                            \
+    d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz, d->fx, d->fy, d->fz, d->tx, d->ty, \
+        d->tz, d->inv_m, d->inv_i, d->dref_w
+    const double dt = d->dt, alpha = d->cfg.damping;
+    const kick_drift_fn kd = kick_drift_of(d->path);
+    double *ke = energy ? d->ke_term : NULL;
+    /* The groups move first: their members' new state is set below by the
+     * thread that owns them. */
+    double gvmax2 = 0.0;
+    for (int g = 0; g < DEM_MAX_GROUPS; g++) {
+        double v2 = 0.0;
+        for (int k = 0; k < 3; k++) {
+            d->gu[g][k] += d->dt * d->gv[g][k];
+            v2 += d->gv[g][k] * d->gv[g][k];
+        }
+        if (d->gstart[g + 1] > d->gstart[g] && v2 > gvmax2)
+            gvmax2 = v2;
+    }
+    double vmax2 = 0.0; /* a maximum: the same in any order */
+#pragma omp parallel num_threads(d->threads) if (d->threads > 1 && nf > KICK_CHUNK) \
+    reduction(max : vmax2)
+    {
+#ifdef _OPENMP
+        const bool last = omp_get_thread_num() == omp_get_num_threads() - 1;
+#else
+        const bool last = true;
+#endif
+        /* Each thread the free spheres its bond blocks own, chunk by chunk. */
+        size_t p0 = 0, p1 = nf;
+#ifdef _OPENMP
+        if (omp_get_num_threads() > 1)
+            dem_force_thread_spheres(d, omp_get_thread_num(), omp_get_num_threads(), &p0, &p1);
+#endif
+        p1 = p1 < nf ? p1 : nf;
+        for (size_t c0 = p0; c0 < p1; c0 += KICK_CHUNK) {
+            const size_t c1 = p1 - c0 < KICK_CHUNK ? p1 : c0 + KICK_CHUNK;
+            const double v2 = kd(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd, ke);
+            vmax2 = v2 > vmax2 ? v2 : vmax2;
+            dem_force_records(d, c0, c1);
+        }
+        /* The group members in touch follow their groups, on the last thread:
+         * they are the last spheres, which its bond blocks own, so their state
+         * stays in its core's caches. They carry the velocity of the drift they
+         * just made: the force laws read it as the motion since the last step,
+         * as they do for free ones. */
+        if (last) {
+            for (size_t q = 0; q < d->nkin_live; q++) {
+                const size_t i = d->kin_live[q];
+                dem_member_follow(d, i, d->gv[d->group[i]], d->gw[d->group[i]]);
+                dem_force_records(d, i, i + 1);
+            }
+        }
+    }
+    vmax2 = gvmax2 > vmax2 ? gvmax2 : vmax2;
+#undef PARTICLE_ARRAYS
+    if (energy) {
+        /* 1/2 m v(n-1/2).v(n+1/2): the leapfrog's own kinetic energy at step n,
+         * which it conserves exactly for linear springs. */
+        double ke = 0.0;
+        for (size_t i = 0; i < nf; i++)
+            ke += d->ke_term[i];
+        d->energy.kinetic_j = 0.5 * ke;
+        d->energy.kinetic_real_j = 0.5 * ke / d->cfg.mass_scale;
+    }
+    memcpy(d->gv_last, d->gv, sizeof d->gv_last);
+    memcpy(d->gw_last, d->gw, sizeof d->gw_last);
+    return sqrt(vmax2);
+}
