@@ -739,6 +739,71 @@ void dem_bond(const dem_t *d, size_t k, dem_bond_info_t *b)
     b->normal_n = fn;
 }
 
+size_t dem_intact_bonds(const dem_t *d)
+{
+    return d->bonds.n;
+}
+
+size_t dem_broken_bonds(const dem_t *d)
+{
+    return d->broken.n;
+}
+
+double dem_time(const dem_t *d)
+{
+    return d->time;
+}
+
+int dem_particle_group(const dem_t *d, size_t id)
+{
+    return id < d->n ? d->group[d->slot[id]] : DEM_FREE;
+}
+
+/* Bond k's list and place in it; NULL past the last. */
+static const dem_pairs_t *bond_at(const dem_t *d, size_t k, size_t *q)
+{
+    if (k < d->bonds.n) {
+        *q = k;
+        return &d->bonds;
+    }
+    if (k - d->bonds.n < d->broken.n) {
+        *q = k - d->bonds.n;
+        return &d->broken;
+    }
+    return NULL;
+}
+
+void dem_bond_ends(const dem_t *d, size_t k, uint32_t *i, uint32_t *j)
+{
+    size_t q;
+    const dem_pairs_t *p = bond_at(d, k, &q);
+    if (p == NULL)
+        return;
+    *i = d->orig[p->i[q]];
+    *j = d->orig[p->j[q]];
+}
+
+/* The centres as the last force pass saw them: a bond's ends are free or group
+ * members in touch, which every step moves. */
+void dem_bond_geometry(const dem_t *d, size_t k, dem_bond_geom_t *g)
+{
+    size_t q;
+    const dem_pairs_t *p = bond_at(d, k, &q);
+    if (p == NULL)
+        return;
+    const uint32_t i = p->i[q], j = p->j[q];
+    g->i = d->orig[i];
+    g->j = d->orig[j];
+    g->e[0] = d->x[j] - d->x[i];
+    g->e[1] = d->y[j] - d->y[i];
+    g->e[2] = d->z[j] - d->z[i];
+    g->mid[0] = 0.5 * (d->x[i] + d->x[j]);
+    g->mid[1] = 0.5 * (d->y[i] + d->y[j]);
+    g->mid[2] = 0.5 * (d->z[i] + d->z[j]);
+    g->rest_m = p->rest[q];
+    g->radius_m = p->kind == DEM_PAIRS_PBOND ? p->pr[q] : 0.0;
+}
+
 void dem_force_balance(const dem_t *d, double f[3], double m[3])
 {
     double sf[3] = { 0.0, 0.0, 0.0 }, sm[3] = { 0.0, 0.0, 0.0 };

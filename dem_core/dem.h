@@ -99,6 +99,15 @@ typedef struct {
     double mid[3];            /* midpoint between the centres */
 } dem_bond_info_t;
 
+/* A bond's ends and shape, without its forces (dem_bond_geometry). */
+typedef struct {
+    uint32_t i, j;            /* particle ids */
+    double e[3];              /* from i's centre to j's */
+    double mid[3];            /* midpoint between the centres */
+    double rest_m;            /* the distance between the centres when the bond was made */
+    double radius_m;          /* an intact parallel bond's radius; 0 otherwise */
+} dem_bond_geom_t;
+
 typedef struct {
     double kinetic_j;         /* translation + spin, with the scaled masses */
     double strain_j;          /* elastic energy in bonds and contacts */
@@ -195,6 +204,17 @@ bool dem_threads_automatic(const dem_t *d); /* threads 0, with more than one cor
 void dem_particle(const dem_t *d, size_t id, dem_particle_t *p);
 /* Bonds: k < bonds_made; intact ones first, then the broken in order of breaking. */
 void dem_bond(const dem_t *d, size_t k, dem_bond_info_t *b);
+
+/* Cheap reads for walks over every bond after a step (a specimen's connectivity
+ * and crack searches): a few loads each, no forces, no allocation. Bond k as
+ * for dem_bond; dem_bond_ends and dem_bond_geometry leave their outputs alone
+ * for k >= bonds_made. */
+size_t dem_intact_bonds(const dem_t *d);
+size_t dem_broken_bonds(const dem_t *d);
+double dem_time(const dem_t *d);                           /* model time, s */
+int dem_particle_group(const dem_t *d, size_t id);         /* DEM_FREE or its group */
+void dem_bond_ends(const dem_t *d, size_t k, uint32_t *i, uint32_t *j); /* particle ids */
+void dem_bond_geometry(const dem_t *d, size_t k, dem_bond_geom_t *g);
 
 /* Sum over every particle, grips included, of the last step's forces and of
  * their moments about the origin (x cross F + torque), taken where the forces

@@ -4,7 +4,6 @@
 #include <stdio.h>          /* snprintf */
 #include <stdlib.h>         /* calloc, malloc, realloc, free */
 #include <string.h>         /* strcmp */
-#include "dem_internal.h"   /* struct dem: bond lists for the fracture search */
 
 #define SLOPE_WINDOW 64     /* intervals in the stiffness fit */
 
@@ -21,7 +20,9 @@ struct dem_specimen {
     dem_specimen_sample_t *hist;
     size_t nhist, hist_cap;
     size_t peak_at;           /* history index of the peak */
-    uint32_t *uf;             /* union-find parents, one per particle */
+    uint32_t *uf;             /* union-find parents, one per particle id */
+    size_t n;                 /* particles */
+    uint32_t grip0;           /* a particle of the fixed grip (group 0), as grips_joined found it */
 };
 
 int dem_specimen_preset(const char *name, dem_specimen_config_t *c, char *err, size_t err_len)
@@ -122,28 +123,40 @@ static bool grips_joined(dem_specimen_t *s)
 {
     const dem_t *d = s->d;
     uint32_t *p = s->uf;
-    for (size_t i = 0; i < d->n; i++)
+    for (size_t i = 0; i < s->n; i++)
         p[i] = (uint32_t)i;
     /* Each grip is one body: join its members first. */
-    for (int g = 0; g < 2; g++)
-        for (size_t i = d->gstart[g] + 1; i < d->gstart[g + 1]; i++)
-            p[uf_find(p, (uint32_t)i)] = uf_find(p, (uint32_t)d->gstart[g]);
-    for (size_t k = 0; k < d->bonds.n; k++) {
-        uint32_t a = uf_find(p, d->bonds.i[k]), b = uf_find(p, d->bonds.j[k]);
+    uint32_t first[2] = { 0, 0 };
+    bool seen[2] = { false, false };
+    for (size_t i = 0; i < s->n; i++) {
+        const int g = dem_particle_group(d, i);
+        if (g != 0 && g != 1)
+            continue;
+        if (!seen[g]) {
+            seen[g] = true;
+            first[g] = (uint32_t)i;
+        } else {
+            p[uf_find(p, (uint32_t)i)] = uf_find(p, first[g]);
+        }
+    }
+    const size_t intact = dem_intact_bonds(d);
+    for (size_t k = 0; k < intact; k++) {
+        uint32_t i, j;
+        dem_bond_ends(d, k, &i, &j);
+        uint32_t a = uf_find(p, i), b = uf_find(p, j);
         if (a != b)
             p[a] = b;
     }
-    if (d->gstart[1] == d->gstart[0] || d->gstart[2] == d->gstart[1])
+    s->grip0 = first[0];
+    if (!seen[0] || !seen[1])
         return true; /* a grip with nobody in it cannot part */
-    return uf_find(p, (uint32_t)d->gstart[0]) == uf_find(p, (uint32_t)d->gstart[1]);
+    return uf_find(p, first[0]) == uf_find(p, first[1]);
 }
 
 /* How far a broken bond's ends are now beyond its length when it was made. */
-static double opening_m(const dem_t *d, size_t k)
+static double opening_m(const dem_bond_geom_t *b)
 {
-    const uint32_t i = d->broken.i[k], j = d->broken.j[k];
-    const double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
-    return sqrt(ex * ex + ey * ey + ez * ez) - d->broken.rest[k];
+    return sqrt(b->e[0] * b->e[0] + b->e[1] * b->e[1] + b->e[2] * b->e[2]) - b->rest_m;
 }
 
 /* The crack: broken bonds [from, now) in the order they broke, or, once the
@@ -156,24 +169,27 @@ static double opening_m(const dem_t *d, size_t k)
 static void locate_fracture(dem_specimen_t *s, size_t from, bool parted)
 {
     const dem_t *d = s->d;
-    uint32_t *p = s->uf, left = parted ? uf_find(p, (uint32_t)d->gstart[0]) : 0;
+    uint32_t *p = s->uf, left = parted ? uf_find(p, s->grip0) : 0;
+    const size_t intact = dem_intact_bonds(d), broken = dem_broken_bonds(d);
+    dem_bond_geom_t b;
     double widest_m = 0.0;
-    if (!parted && from >= d->broken.n) {
-        for (size_t k = 0; k < d->broken.n; k++) {
-            const double o = opening_m(d, k);
+    if (!parted && from >= broken) {
+        for (size_t k = 0; k < broken; k++) {
+            dem_bond_geometry(d, intact + k, &b);
+            const double o = opening_m(&b);
             widest_m = o > widest_m ? o : widest_m;
         }
         from = 0;
     }
     double sum = 0.0, sum2 = 0.0;
     size_t n = 0;
-    for (size_t k = parted ? 0 : from; k < d->broken.n; k++) {
-        uint32_t i = d->broken.i[k], j = d->broken.j[k];
-        if (parted && (uf_find(p, i) == left) == (uf_find(p, j) == left))
+    for (size_t k = parted ? 0 : from; k < broken; k++) {
+        dem_bond_geometry(d, intact + k, &b);
+        if (parted && (uf_find(p, b.i) == left) == (uf_find(p, b.j) == left))
             continue;
-        if (widest_m > 0.0 && opening_m(d, k) < 0.25 * widest_m)
+        if (widest_m > 0.0 && opening_m(&b) < 0.25 * widest_m)
             continue;
-        double x = 0.5 * (d->x[i] + d->x[j]);
+        double x = b.mid[0];
         sum += x;
         sum2 += x * x;
         n++;
@@ -192,20 +208,23 @@ static void locate_fracture(dem_specimen_t *s, size_t from, bool parted)
 static double affine_neck_modulus(const dem_specimen_t *s)
 {
     const dem_t *d = s->d;
+    const dem_config_t *c = &s->cfg.model;
     const double half = 0.5 * s->g.neck_length_m;
     double sum = 0.0;
-    for (size_t k = 0; k < d->bonds.n; k++) {
-        uint32_t i = d->bonds.i[k], j = d->bonds.j[k];
-        double mx = 0.5 * (d->x[i] + d->x[j]);
+    const size_t intact = dem_intact_bonds(d);
+    for (size_t k = 0; k < intact; k++) {
+        dem_bond_geom_t b;
+        dem_bond_geometry(d, k, &b);
+        double mx = b.mid[0];
         if (fabs(mx) > half)
             continue;
-        double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
+        double ex = b.e[0], ey = b.e[1], ez = b.e[2];
         double d2 = ex * ex + ey * ey + ez * ez, nx2 = ex * ex / d2;
-        double kn = d->cfg.kn_n_per_m, ks = d->cfg.ks_n_per_m;
-        if (d->cfg.bond_model == DEM_BOND_PARALLEL) {
-            double r = d->bonds.pr[k];
-            kn = d->cfg.pb_kn_pa_per_m * 3.14159265358979323846 * r * r;
-            ks = d->cfg.pb_ks_pa_per_m * 3.14159265358979323846 * r * r;
+        double kn = c->kn_n_per_m, ks = c->ks_n_per_m;
+        if (c->bond_model == DEM_BOND_PARALLEL) {
+            double r = b.radius_m;
+            kn = c->pb_kn_pa_per_m * 3.14159265358979323846 * r * r;
+            ks = c->pb_ks_pa_per_m * 3.14159265358979323846 * r * r;
         }
         sum += d2 * (kn * nx2 * nx2 + ks * nx2 * (1.0 - nx2));
     }
@@ -282,6 +301,7 @@ dem_specimen_t *dem_specimen_create(const dumbbell_t *g, const dem_specimen_conf
         free(s);
         return NULL;
     }
+    s->n = pk.n;
     /* Quasi-statically a section at x moves with the grip times the share of the
      * compliance between the fixed grip and x: the frame the damping works in. */
     double *w = malloc(pk.n * sizeof *w);
@@ -310,7 +330,7 @@ dem_specimen_t *dem_specimen_create(const dumbbell_t *g, const dem_specimen_conf
             return NULL;
         }
     }
-    s->uf = malloc(s->d->n * sizeof *s->uf);
+    s->uf = malloc((s->n ? s->n : 1) * sizeof *s->uf);
     if (s->uf == NULL) {
         snprintf(err, err_len, "out of memory for the specimen");
         dem_specimen_destroy(s);
@@ -414,19 +434,19 @@ double dem_specimen_pull(dem_specimen_t *s, double elongation_m, double dt_s)
     }
     if (s->nhist < s->hist_cap)
         s->hist[s->nhist++] = (dem_specimen_sample_t){
-            .time_s = d->time, .elongation_m = st->elongation_m, .force_n = st->force_n,
+            .time_s = dem_time(d), .elongation_m = st->elongation_m, .force_n = st->force_n,
             .force_fixed_n = st->force_fixed_n, .qs_ratio = st->qs_ratio,
-            .bonds_broken = d->broken.n,
+            .bonds_broken = dem_broken_bonds(d),
         };
     if (st->force_n > st->peak_force_n && !st->broken) {
         st->peak_force_n = st->force_n;
         st->peak_elongation_m = st->elongation_m;
-        st->bonds_broken_at_peak = d->broken.n;
+        st->bonds_broken_at_peak = dem_broken_bonds(d);
         st->qs_ratio_at_peak = st->qs_ratio;
         s->peak_at = s->nhist ? s->nhist - 1 : 0;
     }
-    if (!st->parted && d->broken.n != s->broken_seen) {
-        s->broken_seen = d->broken.n;
+    if (!st->parted && dem_broken_bonds(d) != s->broken_seen) {
+        s->broken_seen = dem_broken_bonds(d);
         st->parted = !grips_joined(s);
         if (st->parted && st->broken)
             locate_fracture(s, 0, true); /* now the surface itself is known */
@@ -435,7 +455,7 @@ double dem_specimen_pull(dem_specimen_t *s, double elongation_m, double dt_s)
                                        st->elongation_m > st->peak_elongation_m &&
                                        st->force_n < 0.1 * st->peak_force_n))) {
         st->broken = true;
-        st->fracture_time_s = d->time;
+        st->fracture_time_s = dem_time(d);
         st->fracture_elongation_m = st->elongation_m;
         locate_fracture(s, st->bonds_broken_at_peak, st->parted);
     }
