@@ -21,7 +21,7 @@
 #include <omp.h>            /* omp_get_thread_num */
 #endif
 
-/* Records a bond that broke in this step (handled by dem.c after the loop). */
+/* Records a bond that broke in this step (dem_bonds_retire takes it after the loop). */
 static void note_break(dem_t *d, size_t k, uint8_t mode)
 {
     if (d->nbrk < d->brk_cap) {
@@ -535,7 +535,7 @@ __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2
         }
         add_spills(d, nblocks, (uint32_t)p0, (uint32_t)p1);
     }
-    /* In block order: the breaks (ascending, as retire_broken wants them), the
+    /* In block order: the breaks (ascending, as dem_bonds_retire wants them), the
      * strain energy's lane sums. */
     double u2 = 0.0, fs2 = 0.0;
     for (size_t q = 0; q < nblocks; q++) {

@@ -161,8 +161,8 @@ void dem_threads_adapt(dem_t *d, long nsteps, double seconds);
 double dem_wall_s(void);
 
 /* dem_force.c: forces and torques of every pair of a list added into f/t.
- * Where strain2 is not NULL, each pair's twice elastic energy (as strain_energy
- * in dem.c counts it, after this step's breaks) is added to *strain2. */
+ * Where strain2 is not NULL, each pair's twice elastic energy (as
+ * dem_force_strain_energy counts it, after this step's breaks) is added to *strain2. */
 void dem_force_bonds_contact(dem_t *d, double *strain2);
 void dem_force_bonds_parallel(dem_t *d, double *strain2);
 void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2);
