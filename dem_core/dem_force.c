@@ -21,7 +21,7 @@
 #include <omp.h>            /* omp_get_thread_num */
 #endif
 
-/* Records a bond that broke in this step (handled by dem.c after the loop). */
+/* Records a bond that broke in this step (dem_bonds_retire takes it after the loop). */
 static void note_break(dem_t *d, size_t k, uint8_t mode)
 {
     if (d->nbrk < d->brk_cap) {
@@ -261,23 +261,6 @@ static void unbond_flagged(const dem_t *d, dem_bond_block_t *blk, const bond_pas
     }
 }
 
-/* Applies perm (new position -> old, within [k0, k0 + n)) to one array. */
-static void permute_f64(double *a, size_t k0, const uint16_t *perm, size_t n)
-{
-    double t[DEM_BOND_BLOCK];
-    for (size_t q = 0; q < n; q++)
-        t[q] = a[k0 + perm[q]];
-    memcpy(a + k0, t, n * sizeof *t);
-}
-
-static void permute_u32(uint32_t *a, size_t k0, const uint16_t *perm, size_t n)
-{
-    uint32_t t[DEM_BOND_BLOCK];
-    for (size_t q = 0; q < n; q++)
-        t[q] = a[k0 + perm[q]];
-    memcpy(a + k0, t, n * sizeof *t);
-}
-
 /* Pass 2 asks at each bond whether it starts a new i. Sorted by i, the answers
  * follow the packing: the branch predictor learns their whole pattern for a
  * model of a few thousand spheres (it repeats every step) but not for fifty
@@ -294,7 +277,8 @@ static void order_bonds(dem_t *d)
         d->blocks[k0 / DEM_BOND_BLOCK].lo = k0 == 0 ? 0 : b->i[k0];
         /* The block's runs of one i (the bonds come sorted by i), then their
          * bonds run by run, shortest runs first, in i order within a length. */
-        uint16_t start[DEM_BOND_BLOCK], len[DEM_BOND_BLOCK], perm[DEM_BOND_BLOCK];
+        uint16_t start[DEM_BOND_BLOCK], len[DEM_BOND_BLOCK];
+        uint32_t perm[DEM_BOND_BLOCK];
         size_t nruns = 0, longest = 0;
         for (size_t q = 0; q < n;) {
             size_t e = q + 1;
@@ -310,13 +294,9 @@ static void order_bonds(dem_t *d)
             for (size_t r = 0; r < nruns; r++)
                 if (len[r] == l)
                     for (size_t q = 0; q < l; q++)
-                        perm[w++] = (uint16_t)(start[r] + q);
-        double *const f64[] = { b->rest, b->lever, b->fsx, b->fsy, b->fsz, b->sn, b->ss };
-        for (size_t a = 0; a < sizeof f64 / sizeof f64[0]; a++)
-            permute_f64(f64[a], k0, perm, n);
-        permute_u32(b->i, k0, perm, n);
-        permute_u32(b->j, k0, perm, n);
-        permute_u32(b->id, k0, perm, n);
+                        perm[w++] = (uint32_t)(start[r] + q);
+        double scratch[DEM_BOND_BLOCK];
+        dem_pairs_permute(b, k0, n, perm, scratch); /* each bond keeps its fields */
     }
 }
 
@@ -555,7 +535,7 @@ __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2
         }
         add_spills(d, nblocks, (uint32_t)p0, (uint32_t)p1);
     }
-    /* In block order: the breaks (ascending, as retire_broken wants them), the
+    /* In block order: the breaks (ascending, as dem_bonds_retire wants them), the
      * strain energy's lane sums. */
     double u2 = 0.0, fs2 = 0.0;
     for (size_t q = 0; q < nblocks; q++) {
@@ -748,4 +728,47 @@ __attribute__((noinline)) void dem_force_contacts(dem_t *d, dem_pairs_t *p, doub
     d->contacts += touching;
     if (strain2 != NULL)
         *strain2 = e;
+}
+
+/* Elastic energy of every bond and contact at the present positions:
+ * 1/2 F^2 / k for each spring (normal from the distance, shear and moments from
+ * their stored state). A pass of its own, for a dem_step of one step; longer
+ * ones have the force pass before the last step sum the same terms. */
+double dem_force_strain_energy(const dem_t *d)
+{
+    const dem_config_t *c = &d->cfg;
+    const double kn = c->kn_n_per_m, ks = c->ks_n_per_m, pi = 3.14159265358979323846;
+    double e = 0.0;
+    const dem_pairs_t *b = &d->bonds;
+    for (size_t k = 0; k < b->n; k++) {
+        uint32_t i = b->i[k], j = b->j[k];
+        double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
+        double u = sqrt(ex * ex + ey * ey + ez * ez) - b->rest[k];
+        double fs2 = b->fsx[k] * b->fsx[k] + b->fsy[k] * b->fsy[k] + b->fsz[k] * b->fsz[k];
+        if (c->bond_model == DEM_BOND_PARALLEL) {
+            double R = b->pr[k], A = pi * R * R, I = 0.25 * pi * R * R * R * R, J = 2.0 * I;
+            double knb = c->pb_kn_pa_per_m * A, ksb = c->pb_ks_pa_per_m * A;
+            double pf2 = b->pfx[k] * b->pfx[k] + b->pfy[k] * b->pfy[k] + b->pfz[k] * b->pfz[k];
+            double mb2 = b->mbx[k] * b->mbx[k] + b->mby[k] * b->mby[k] + b->mbz[k] * b->mbz[k];
+            e += knb * u * u + pf2 / ksb + mb2 / (c->pb_kn_pa_per_m * I) +
+                 b->mt[k] * b->mt[k] / (c->pb_ks_pa_per_m * J);
+            if (u < 0.0)
+                e += kn * u * u + fs2 / ks;
+        } else {
+            e += kn * u * u + fs2 / ks;
+        }
+    }
+    const dem_pairs_t *lists[2] = { &d->broken, &d->nbr };
+    for (int l = 0; l < 2; l++) {
+        const dem_pairs_t *p = lists[l];
+        for (size_t k = 0; k < p->n; k++) {
+            uint32_t i = p->i[k], j = p->j[k];
+            double ex = d->x[j] - d->x[i], ey = d->y[j] - d->y[i], ez = d->z[j] - d->z[i];
+            double u = sqrt(ex * ex + ey * ey + ez * ez) - p->rest[k];
+            if (u < 0.0)
+                e += kn * u * u + (p->fsx[k] * p->fsx[k] + p->fsy[k] * p->fsy[k] +
+                                   p->fsz[k] * p->fsz[k]) / ks;
+        }
+    }
+    return 0.5 * e;
 }

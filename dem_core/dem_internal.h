@@ -7,28 +7,8 @@
 #include <stdint.h>     /* uint32_t, uint64_t */
 #include "dem.h"        /* dem_config_t, DEM_MAX_GROUPS */
 #include "dem_grid.h"   /* dem_grid_t */
+#include "dem_pairs.h"  /* dem_pairs_t */
 #include "dem_simd.h"   /* dem_simd_t */
-
-/* Pairs with a shear history: intact bonds, broken bonds, neighbour pairs. SoA,
- * so that the force loops stream through memory. */
-typedef struct {
-    size_t n, cap;
-    uint32_t *i, *j;          /* internal particle indices, i < j */
-    double *rest;             /* rest length: bond's length when made, or ri + rj */
-    double *lever;            /* ri / (ri + rj): where along the axis the contact sits */
-    double *fsx, *fsy, *fsz;  /* shear force on i (contact spring) */
-    /* bonds only */
-    double *sn, *ss;          /* strengths: N (contact bond) or Pa (parallel bond) */
-    uint32_t *id;             /* bond id at creation (stable, for output) */
-    /* parallel bonds only */
-    double *pr;               /* bond radius */
-    double *pfx, *pfy, *pfz;  /* bond shear force on i */
-    double *mbx, *mby, *mbz;  /* bending moment on i */
-    double *mt;               /* twisting moment on i, along the axis */
-    /* broken bonds only */
-    double *t_break;          /* model time of the break */
-    uint8_t *mode;            /* 1 tension, 2 shear */
-} dem_pairs_t;
 
 /* Contact bonds go through the force passes in blocks of this many: a block's
  * pass-1 output stays in the first-level cache until pass 2 reads it, and the
@@ -160,12 +140,35 @@ static inline void dem_member_follow(dem_t *d, size_t i, const double v[3], cons
 /* dem_neigh.c: (re)builds the Verlet list of unbonded candidate pairs. */
 int dem_neigh_build(dem_t *d);
 
+/* dem_bonds.c: the bonds between every pair closer than the gap, stress free,
+ * sorted by (i, j), their strengths drawn from seed; who was ever bonded to
+ * whom; the contact bonds' blocks; room for the breaks. 0, or -1 when out of
+ * memory. */
+int dem_bonds_make(dem_t *d, uint64_t seed);
+/* The bonds the last force pass found broken (brk_idx, ascending) moved to the
+ * broken list. */
+void dem_bonds_retire(dem_t *d);
+
+/* dem_integrate.c: kick (with the forces of the last step) and drift of every
+ * free particle, the group members in touch following their groups. Returns
+ * the largest speed (for the list's travel bound). With energy, the kinetic
+ * energy goes to d->energy. */
+double dem_integrate(dem_t *d, bool energy);
+
+/* dem_threads.c: the automatic thread count told that nsteps took seconds
+ * (it may change d->threads); the clock it is measured with. */
+void dem_threads_adapt(dem_t *d, long nsteps, double seconds);
+double dem_wall_s(void);
+
 /* dem_force.c: forces and torques of every pair of a list added into f/t.
- * Where strain2 is not NULL, each pair's twice elastic energy (as strain_energy
- * in dem.c counts it, after this step's breaks) is added to *strain2. */
+ * Where strain2 is not NULL, each pair's twice elastic energy (as
+ * dem_force_strain_energy counts it, after this step's breaks) is added to *strain2. */
 void dem_force_bonds_contact(dem_t *d, double *strain2);
 void dem_force_bonds_parallel(dem_t *d, double *strain2);
 void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2);
+/* The elastic energy of every bond and contact at the present positions, in a
+ * pass of its own. */
+double dem_force_strain_energy(const dem_t *d);
 /* The contact bonds' blocks, and the bonds, sorted by i, ordered for the bond
  * pass: within each block, i's runs grouped by their length (each bond keeps
  * its fields). 0, or -1 when out of memory. */
@@ -179,14 +182,5 @@ void dem_force_clear_members(dem_t *d);
 /* The vector bond pass's records of spheres [i0, i1) from their arrays (none
  * where the scalar pass runs). */
 void dem_force_records(dem_t *d, size_t i0, size_t i1);
-
-/* dem.c: grows a pair list to cap, with the arrays its kind uses (DEM_PAIRS_*);
- * kind -1 frees it. 0, or -1 when out of memory (the list is unchanged). */
-int dem_pairs_reserve(dem_pairs_t *p, size_t cap, int kind);
-
-#define DEM_PAIRS_CONTACT 0
-#define DEM_PAIRS_BOND 1
-#define DEM_PAIRS_PBOND 2
-#define DEM_PAIRS_BROKEN 3
 
 #endif /* DEM_INTERNAL_H */
