@@ -26,6 +26,7 @@ LDLIBS_HOST := -lcsv -lmsgpackc -lm $(OPENMP)
 # proto/proto_text.c (the table's names and units) is the host's.
 PROTO_SRC := proto/proto.c
 PROTO_TEXT_SRC := proto/proto_text.c
+LIB_SRC  := $(wildcard lib/*.c)
 FW_SRC   := $(wildcard firmware/*.c)
 HAL_SRC  := $(filter-out hal/hal_sim.c,$(wildcard hal/*.c))
 SIM_SRC  := $(wildcard hal/hal_sim.c)
@@ -33,6 +34,7 @@ DEM_SRC  := $(wildcard dem_core/*.c)
 HOST_SRC := $(filter-out host/cli/main.c,$(wildcard host/*/*.c)) $(PROTO_TEXT_SRC)
 
 PROTO_OBJ := $(PROTO_SRC:%.c=$(BUILD)/%.o)
+LIB_OBJ  := $(LIB_SRC:%.c=$(BUILD)/%.o)
 FW_OBJ   := $(FW_SRC:%.c=$(BUILD)/%.o)
 HAL_OBJ  := $(HAL_SRC:%.c=$(BUILD)/%.o)
 SIM_OBJ  := $(SIM_SRC:%.c=$(BUILD)/%.o)
@@ -71,13 +73,13 @@ $(BUILD)/%.o: %.c
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -c $< -o $@
 
-$(BUILD)/libtensile.a: $(PROTO_OBJ) $(FW_OBJ) $(HAL_OBJ) $(SIM_OBJ) $(DEM_OBJ) $(HOST_OBJ)
+$(BUILD)/libtensile.a: $(LIB_OBJ) $(PROTO_OBJ) $(FW_OBJ) $(HAL_OBJ) $(SIM_OBJ) $(DEM_OBJ) $(HOST_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
 
 # The house's rules (docs/architecture.md): an include up a floor, a call into a
 # folder that may not be used, or a circle of calls fails the build.
-$(BUILD)/layers.ok: tools/check_layers.sh $(PROTO_OBJ) $(FW_OBJ) $(HAL_OBJ) $(SIM_OBJ) $(DEM_OBJ) $(HOST_OBJ) \
+$(BUILD)/layers.ok: tools/check_layers.sh $(LIB_OBJ) $(PROTO_OBJ) $(FW_OBJ) $(HAL_OBJ) $(SIM_OBJ) $(DEM_OBJ) $(HOST_OBJ) \
                     $(BUILD)/host/cli/main.o
 	@sh tools/check_layers.sh $(filter %.o,$^)
 	@touch $@
@@ -88,7 +90,7 @@ $(BUILD)/tensile: $(BUILD)/host/cli/main.o $(BUILD)/libtensile.a
 $(FW_TESTS): $(BUILD)/%: %.c $(PROTO_OBJ) $(PROTO_TEXT_SRC:%.c=$(BUILD)/%.o) $(FW_OBJ) $(MOCK_OBJ) $(HAL_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lmsgpackc -lm
-$(DEM_TESTS): $(BUILD)/%: %.c $(DEM_OBJ)
+$(DEM_TESTS): $(BUILD)/%: %.c $(DEM_OBJ) $(LIB_OBJ)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lm $(OPENMP)
 $(HOST_TESTS): $(BUILD)/%: %.c $(BUILD)/libtensile.a

@@ -7,7 +7,7 @@
 #include "dem_grid.h"       /* dem_grid_t, the bond search */
 #include "dem_internal.h"   /* struct dem, dem_force_blocks_make */
 #include "dem_pairs.h"      /* dem_pairs_push, dem_pairs_move */
-#include "dem_rng.h"        /* dem_rng_t, the strength scatter */
+#include "lib/rng.h"        /* rng_t, the strength scatter */
 
 /* Bonds between every pair closer than the gap, stress free, sorted by (i, j). */
 int dem_bonds_make(dem_t *d, uint64_t seed)
@@ -23,8 +23,8 @@ int dem_bonds_make(dem_t *d, uint64_t seed)
         dem_grid_t *g = &d->grid;
         if (dem_grid_build(g, d->n, d->x, d->y, d->z, lo, hi, d->r_max * (2.0 + 2.0 * c->bond_gap)) != 0)
             return -1;
-        dem_rng_t rng;
-        dem_rng_seed(&rng, seed ^ 0x626f6e6473ULL); /* "bonds": a stream apart from the packing's */
+        rng_t rng;
+        rng_seed(&rng, seed ^ 0x626f6e6473ULL); /* "bonds": a stream apart from the packing's */
         for (size_t i = 0; i < d->n; i++) {
             const size_t run = b->n;
             dem_grid_walk_t w;
@@ -53,8 +53,8 @@ int dem_bonds_make(dem_t *d, uint64_t seed)
             double ms = kind == DEM_PAIRS_PBOND ? c->pb_tau_pa : c->sbond_n;
             if (c->strength_cov > 0.0) {
                 /* Normal scatter, floored so that no bond is born broken. */
-                double a = 1.0 + c->strength_cov * dem_rng_normal(&rng);
-                double s = 1.0 + c->strength_cov * dem_rng_normal(&rng);
+                double a = 1.0 + c->strength_cov * rng_gaussian(&rng);
+                double s = 1.0 + c->strength_cov * rng_gaussian(&rng);
                 mn *= a > 1e-3 ? a : 1e-3;
                 ms *= s > 1e-3 ? s : 1e-3;
             }

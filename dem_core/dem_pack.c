@@ -4,7 +4,7 @@
 #include <stdio.h>      /* snprintf */
 #include <stdlib.h>     /* calloc, malloc, free, qsort */
 #include "dem_grid.h"   /* dem_grid_t, the pair search */
-#include "dem_rng.h"    /* dem_rng_t, reproducible draws */
+#include "lib/rng.h"    /* rng_t, reproducible draws */
 
 dem_pack_config_t dem_pack_config_default(void)
 {
@@ -222,8 +222,8 @@ int dem_pack_dumbbell(const dumbbell_t *g, const dem_pack_config_t *cfg, dem_pac
         snprintf(err, err_len, "out of memory for %zu particles", cap);
         goto done;
     }
-    dem_rng_t rng;
-    dem_rng_seed(&rng, cfg->seed);
+    rng_t rng;
+    rng_seed(&rng, cfg->seed);
     const outline_t o = outline_of(g);
     const double t2 = 0.5 * g->thickness_m;
     /* Radii first, until the solid volume is reached (the last sphere decides by
@@ -234,7 +234,7 @@ int dem_pack_dumbbell(const dumbbell_t *g, const dem_pack_config_t *cfg, dem_pac
             snprintf(err, err_len, "particle count overran its estimate");
             goto done;
         }
-        double ri = rmin + (rmax - rmin) * dem_rng_uniform(&rng);
+        double ri = rmin + (rmax - rmin) * rng_uniform(&rng);
         double vi = 4.18879020478639 * ri * ri * ri;
         if (vol + vi - solid > solid - vol)
             break;
@@ -244,12 +244,12 @@ int dem_pack_dumbbell(const dumbbell_t *g, const dem_pack_config_t *cfg, dem_pac
     for (size_t i = 0; i < n; i++) {
         double X, Y;
         do {
-            X = (2.0 * dem_rng_uniform(&rng) - 1.0) * o.le;
-            Y = (2.0 * dem_rng_uniform(&rng) - 1.0) * o.he;
+            X = (2.0 * rng_uniform(&rng) - 1.0) * o.le;
+            Y = (2.0 * rng_uniform(&rng) - 1.0) * o.he;
         } while (!outline_inside(&o, fabs(X), fabs(Y)));
         x[i] = X;
         y[i] = Y;
-        z[i] = (2.0 * dem_rng_uniform(&rng) - 1.0) * t2;
+        z[i] = (2.0 * rng_uniform(&rng) - 1.0) * t2;
         keep_inside(&o, t2, r[i], &x[i], &y[i], &z[i]);
     }
     const double lo[3] = { -o.le, -o.he, -t2 }, hi[3] = { o.le, o.he, t2 };

@@ -17,16 +17,17 @@ set -u
 # FOLDER: what it may include besides itself. A folder ending in / is any
 # file in it; anything else is one file.
 rules='
+lib:
 proto:
 hal: proto/
 firmware: proto/ hal/hal.h
-dem_core:
-host/common: proto/ hal/ firmware/ dem_core/
-host/specimen: proto/ firmware/ dem_core/ host/common/
-host/plant: proto/ hal/ firmware/ dem_core/ host/common/ host/specimen/
-host/console: proto/ hal/ firmware/ host/common/
-host/lockstep: proto/ hal/ firmware/ dem_core/ host/common/ host/specimen/ host/plant/ host/console/
-host/cli: proto/ hal/ firmware/ dem_core/ host/common/ host/specimen/ host/plant/ host/console/ host/lockstep/
+dem_core: lib/
+host/common: lib/ proto/ hal/ firmware/ dem_core/
+host/specimen: lib/ proto/ firmware/ dem_core/ host/common/
+host/plant: lib/ proto/ hal/ firmware/ dem_core/ host/common/ host/specimen/
+host/console: lib/ proto/ hal/ firmware/ host/common/
+host/lockstep: lib/ proto/ hal/ firmware/ dem_core/ host/common/ host/specimen/ host/plant/ host/console/
+host/cli: lib/ proto/ hal/ firmware/ dem_core/ host/common/ host/specimen/ host/plant/ host/console/ host/lockstep/
 '
 ROOT=${LAYERS_ROOT:-.}
 tmp_bad=$(mktemp)

@@ -26,7 +26,7 @@ XFLAGS_DROP := -march=% -mtune=% -mavx% -msse% -mfma% -mbmi% -mlzcnt -mpopcnt -m
 xflags     = $(filter-out $(XFLAGS_DROP),$(1))
 XOMP      := $(filter -fopenmp,$(CFLAGS_DEM) $(CFLAGS_HOST) $(LDFLAGS))
 
-X_DEM_OBJ  := $(DEM_SRC:%.c=$(XBUILD)/%.o)
+X_DEM_OBJ  := $(DEM_SRC:%.c=$(XBUILD)/%.o) $(LIB_SRC:%.c=$(XBUILD)/%.o)
 X_OBJ      := $(PROTO_SRC:%.c=$(XBUILD)/%.o) $(FW_SRC:%.c=$(XBUILD)/%.o) $(HAL_SRC:%.c=$(XBUILD)/%.o) \
               $(SIM_SRC:%.c=$(XBUILD)/%.o) $(X_DEM_OBJ) $(HOST_SRC:%.c=$(XBUILD)/%.o)
 X_DEM_TESTS := $(DEM_TESTS:$(BUILD)/%=$(XBUILD)/%)

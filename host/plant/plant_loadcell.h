@@ -10,7 +10,7 @@
 
 #include <stdbool.h>         /* bool */
 #include <stdint.h>          /* int32_t */
-#include "host/common/rng.h" /* rng_t */
+#include "lib/rng.h" /* rng_t */
 
 typedef struct {
     double capacity_n;             /* rated force, > 0 */

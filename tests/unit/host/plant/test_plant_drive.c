@@ -6,7 +6,7 @@
 #include <cmocka.h>                 /* test runner and asserts */
 #include <math.h>                   /* exp, fabs, nextafter */
 #include "host/plant/plant_drive.h" /* the unit under test */
-#include "host/common/rng.h"        /* random positions */
+#include "lib/rng.h"        /* random positions */
 #include "tests/test_util.h"        /* assert_close */
 
 static const plant_drive_config_t cfg = {

@@ -5,7 +5,7 @@
 #include <stdint.h>          /* uint64_t */
 #include <cmocka.h>          /* test runner and asserts */
 #include <math.h>            /* exp, fabs, log, nextafter, sqrt */
-#include "host/common/rng.h" /* the unit under test */
+#include "lib/rng.h" /* the unit under test */
 #include "tests/test_util.h" /* assert_close */
 
 /* The published algorithms, written out again here from their definitions:

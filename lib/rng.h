@@ -1,4 +1,5 @@
-/* rng.h - the plant's seeded random numbers: the same seed gives the same numbers everywhere.
+/* rng.h - the project's one source of random numbers (the plant's noise, the DEM's
+ * packing and strengths): the same seed gives the same numbers everywhere.
  *
  * xoshiro256** (Blackman and Vigna) seeded through splitmix64, and standard
  * normal deviates by Marsaglia's polar method. Bit-for-bit reproducibility on
