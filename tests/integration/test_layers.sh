@@ -22,7 +22,9 @@ refused() {
     fi
 }
 
-objs=$(find build/proto build/firmware build/hal build/dem_core build/host -name '*.o' 2>/dev/null)
+# The objects of today's sources (a moved file leaves its old object behind).
+objs=$(find build/lib build/proto build/firmware build/hal build/dem_core build/host -name '*.o' 2>/dev/null |
+       while read -r o; do src=${o#build/}; [ -f "${src%.o}.c" ] && echo "$o"; done)
 [ -n "$objs" ] || { echo "test_layers: build the tree first (make)"; exit 1; }
 # shellcheck disable=SC2086
 check "the tree follows its rules, includes and calls" sh tools/check_layers.sh $objs
