@@ -1,14 +1,26 @@
 /* specimen_csv.c - a specimen that replays a curve (see specimen_csv.h). */
 #include "specimen_csv.h"
+#include <math.h>      /* INFINITY */
 #include <stdbool.h>   /* bool */
 #include <stdio.h>     /* snprintf */
 #include <stdlib.h>    /* calloc */
 #include "csv_curve.h" /* csv_curve_load */
 
+/* Where a replayed curve ruptures. A curve that ends at zero force ends in a
+ * fall: from its last maximum the force only goes down. That fall is the crack
+ * running, and a crack does not close again: once the grips are on it, the
+ * specimen breaks as soon as they stop pulling (the controller's stop after it
+ * has seen the break) or the force reaches zero. A curve that ends loaded
+ * breaks past its last point. Before the fall the curve is elastic: coming
+ * back, the force follows it down. */
+#define TURN_BACK_M 1e-9 /* a step back larger than this is the grips returning */
+
 typedef struct {
     specimen_t base;
     csv_curve_t curve;
     size_t segment;    /* the segment of the last elongation: a search hint */
+    double fall_m;     /* elongation where the final fall begins; +inf if none */
+    double furthest_m; /* the furthest the grips have pulled it */
     bool broken;
 } csv_specimen_t;
 
@@ -22,10 +34,12 @@ static double csv_step(specimen_t *s, double u, double dt_s)
     csv_specimen_t *cs = (csv_specimen_t *)s;
     const csv_curve_t *c = &cs->curve;
     (void)dt_s;
-    if (cs->broken || u > c->elongation_m[c->count - 1]) {
+    const bool on_the_fall = cs->furthest_m >= cs->fall_m;
+    if (cs->broken || u > c->elongation_m[c->count - 1] || (on_the_fall && u < cs->furthest_m - TURN_BACK_M)) {
         cs->broken = true;
         return 0.0;
     }
+    cs->furthest_m = u > cs->furthest_m ? u : cs->furthest_m;
     /* the grips move a little each tick: walk from the last segment */
     size_t i = cs->segment;
     while (i + 2 < c->count && u > c->elongation_m[i + 1])
@@ -33,7 +47,12 @@ static double csv_step(specimen_t *s, double u, double dt_s)
     while (i > 0 && u < c->elongation_m[i])
         i--;
     cs->segment = i;
-    return c->force_n[i] + segment_slope(c, i) * (u - c->elongation_m[i]);
+    const double f = c->force_n[i] + segment_slope(c, i) * (u - c->elongation_m[i]);
+    if (cs->furthest_m >= cs->fall_m && f <= 0.0) {
+        cs->broken = true; /* the fall has reached zero: the halves are apart */
+        return 0.0;
+    }
+    return f;
 }
 
 static double csv_stiffness(const specimen_t *s)
@@ -72,6 +91,17 @@ specimen_t *specimen_csv_create(const char *path, char *err, size_t err_len)
     if (csv_curve_load(&cs->curve, path, err, err_len) != 0) {
         free(cs);
         return NULL;
+    }
+    /* The final fall: back from a last point at zero force while the force
+     * rises going back; its top is the last maximum. */
+    const csv_curve_t *c = &cs->curve;
+    cs->fall_m = INFINITY;
+    if (c->force_n[c->count - 1] <= 0.0) {
+        size_t top = c->count - 1;
+        while (top > 0 && c->force_n[top - 1] >= c->force_n[top])
+            top--;
+        if (c->force_n[top] > 0.0)
+            cs->fall_m = c->elongation_m[top];
     }
     cs->base.ops = &csv_ops;
     return &cs->base;

@@ -124,11 +124,15 @@ static void test_one_drive_write_per_tick_and_the_view(void **state)
     assert_int_equal(hal_mock.drive_writes, 0);
     fw_steps(300);
     assert_int_equal(hal_mock.drive_writes, 300);
+    /* A view taken once is the controller's live state, not a copy: one
+     * more tick shows in it without asking again. */
     const ctl_view_t *cv = ctl_view();
-    assert_ptr_equal(cv, ctl_view());
     assert_int_equal(cv->tick, 300);
+    fw_step();
+    assert_int_equal(cv->tick, 301);
+    assert_int_equal(hal_mock.drive_writes, 301);
     assert_int_equal(cv->state, PROTO_STATE_IDLE);
-    assert_int_equal(cv->samples, 300);
+    assert_int_equal(cv->samples, 301);
     assert_int_equal(cv->sample_seq_gaps, 0);
     assert_false(cv->drive_enable);
     /* the view follows the plant: 1 mm up, as read by the encoder */
@@ -136,7 +140,7 @@ static void test_one_drive_write_per_tick_and_the_view(void **state)
     fw_steps(1000);
     fw_send_cmd(PROTO_CMD_JOG, 0);
     fw_steps(20);
-    assert_int_equal(hal_mock.drive_writes, 1320);
+    assert_int_equal(hal_mock.drive_writes, 1321);
     assert_int_equal(cv->state, PROTO_STATE_IDLE);
     assert_true(cv->position_nm > 990000 && cv->position_nm < 1010000);
     assert_true(cv->position_nm - fw_plant.pos_nm <= 0 && cv->position_nm - fw_plant.pos_nm > -6); /* floor count */
