@@ -90,6 +90,16 @@ void results_write_report(FILE *fp, const console_t *c, const settings_t *s, con
 {
     fprintf(fp, "Tensile test report\n===================\n\n");
     fprintf(fp, "specimen        %s, seed %llu\n", specimen, seed);
+    if (strncmp(specimen, "csv:", 4) == 0)
+        /* A replayed curve comes back through the machine, not as it was: say
+         * what the machine put between the file and these results. */
+        fprintf(fp,
+                "replayed curve  the file's force against elongation is the specimen's own; the machine adds\n"
+                "                the grips' toe (grip_toe_mm %.3f mm of slip before they bite, 0 for none), the\n"
+                "                frame's stretch (frame_stiffness_n_per_mm %g, less the %.0f um/kN the controller\n"
+                "                subtracts) and the load cell's noise and resolution\n",
+                s->hp.v[HPARAM_GRIP_TOE_MM], s->hp.v[HPARAM_FRAME_STIFFNESS_N_PER_MM],
+                settings_fw_user(s, PARAM_FRAME_COMPLIANCE_NM_PER_KN));
     fprintf(fp, "cross-section   %.3f mm x %.3f mm (neck), gauge length %.3f mm\n",
             settings_fw_user(s, PARAM_NECK_WIDTH_UM), settings_fw_user(s, PARAM_THICKNESS_UM),
             settings_fw_user(s, PARAM_GAUGE_LENGTH_UM));

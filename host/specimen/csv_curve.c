@@ -5,9 +5,15 @@
 #include <math.h>   /* isfinite */
 #include <stdio.h>  /* fopen, getline */
 #include <stdlib.h> /* strtod, realloc */
+#include <ctype.h>  /* tolower, isalnum */
 #include <string.h> /* strcmp */
 
 #define MAX_COLUMNS 64
+
+/* The header spellings understood, as the error lists them. */
+#define SPELLINGS                                                                          \
+    "force_n, force_kn, \"Force (N)\", \"Load [kN]\"... and elongation_mm, extension_m, " \
+    "\"Extension (mm)\", \"Displacement [mm]\"... (units N, kN, mN; mm, m, um)"
 
 typedef struct {
     const char *path;
@@ -17,6 +23,7 @@ typedef struct {
     int column;       /* field index within the row */
     int row;          /* rows seen, header included */
     int col_elong, col_force;
+    double elong_to_mm, force_to_n; /* the columns' units */
     char names[MAX_COLUMNS][32];
     int columns;
     double elong_mm, force;
@@ -35,6 +42,48 @@ static void failf(reader_t *r, const char *what, const char *text)
              r->column < r->columns ? r->names[r->column] : "?", text ? "'" : "", text ? text : "", what);
 }
 
+/* A column name as spreadsheets and rigs write it: a quantity and a unit, in
+ * any case, joined by '_', ' ', or with the unit in () or []: force_n,
+ * "Force (N)", "load [kN]", elongation_mm, "Extension (mm)", displacement_m.
+ * Sets the factor to N or mm; 0 when the name is no force or elongation. */
+enum { COL_OTHER, COL_FORCE, COL_ELONGATION };
+static int column_kind(const char *name, double *to_unit)
+{
+    char words[2][24] = { "", "" };
+    int nw = 0, len = 0;
+    for (const char *p = name;; p++) {
+        const int c = (unsigned char)*p;
+        if (c != '\0' && (isalnum(c) || c == 0xB5 || c == 0xC2)) { /* µ in Latin-1 or UTF-8 */
+            if (nw < 2 && len < 23)
+                words[nw][len++] = (char)tolower(c);
+            continue;
+        }
+        if (len > 0) {
+            words[nw < 2 ? nw : 1][len] = '\0';
+            nw++;
+            len = 0;
+        }
+        if (c == '\0')
+            break;
+    }
+    if (nw != 2)
+        return COL_OTHER;
+    const char *q = words[0], *u = words[1];
+    if (strcmp(q, "force") == 0 || strcmp(q, "load") == 0) {
+        *to_unit = strcmp(u, "n") == 0 ? 1.0 : strcmp(u, "kn") == 0 ? 1e3 : strcmp(u, "mn") == 0 ? 1e-3 : 0.0;
+        return *to_unit > 0.0 ? COL_FORCE : COL_OTHER;
+    }
+    if (strcmp(q, "elongation") == 0 || strcmp(q, "extension") == 0 || strcmp(q, "displacement") == 0) {
+        *to_unit = strcmp(u, "mm") == 0                                          ? 1.0
+                   : strcmp(u, "m") == 0                                         ? 1e3
+                   : strcmp(u, "um") == 0 || strcmp(u, "\xc2\xb5m") == 0 ||
+                           strcmp(u, "\xb5m") == 0                                ? 1e-3
+                                                                                 : 0.0;
+        return *to_unit > 0.0 ? COL_ELONGATION : COL_OTHER;
+    }
+    return COL_OTHER;
+}
+
 static void on_field(void *data, size_t len, void *ctx)
 {
     reader_t *r = ctx;
@@ -49,10 +98,16 @@ static void on_field(void *data, size_t len, void *ctx)
             return;
         }
         snprintf(r->names[r->columns], sizeof r->names[0], "%s", text);
-        if (strcmp(text, "elongation_mm") == 0 || strcmp(text, "extension_mm") == 0)
+        double to_unit = 0.0;
+        const int kind = column_kind(text, &to_unit);
+        if (kind == COL_ELONGATION && r->col_elong < 0) { /* the first of its kind counts */
             r->col_elong = r->columns;
-        if (strcmp(text, "force_n") == 0)
+            r->elong_to_mm = to_unit;
+        }
+        if (kind == COL_FORCE && r->col_force < 0) {
             r->col_force = r->columns;
+            r->force_to_n = to_unit;
+        }
         r->columns++;
         r->column++;
         return;
@@ -66,10 +121,10 @@ static void on_field(void *data, size_t len, void *ctx)
             return;
         }
         if (r->column == r->col_elong) {
-            r->elong_mm = v;
+            r->elong_mm = v * r->elong_to_mm;
             r->have |= 1;
         } else {
-            r->force = v;
+            r->force = v * r->force_to_n;
             r->have |= 2;
         }
     }
@@ -84,9 +139,10 @@ static void on_row(int terminator, void *ctx)
         return;
     if (r->row++ == 0) {
         if (r->col_elong < 0 || r->col_force < 0) {
-            snprintf(r->err, r->err_len, "%s line %ld: the header needs columns %s%s%s", r->path, r->line,
-                     r->col_elong < 0 ? "elongation_mm (or extension_mm)" : "",
-                     r->col_elong < 0 && r->col_force < 0 ? " and " : "", r->col_force < 0 ? "force_n" : "");
+            snprintf(r->err, r->err_len, "%s line %ld: the header needs %s%s%s column with its unit; understood: %s",
+                     r->path, r->line, r->col_elong < 0 ? "an elongation" : "",
+                     r->col_elong < 0 && r->col_force < 0 ? " and " : "", r->col_force < 0 ? "a force" : "",
+                     SPELLINGS);
             r->failed = 1;
         }
         r->column = 0;

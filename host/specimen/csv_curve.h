@@ -1,7 +1,11 @@
 /* csv_curve.h - a force-elongation curve read from a CSV file with libcsv.
  *
- * The file has a header row naming its columns; the two that count are
- * `elongation_mm` (or `extension_mm`) and `force_n`, in any order among others.
+ * The file has a header row naming its columns; the two that count are an
+ * elongation and a force, each with its unit, in any order among others and
+ * spelt as spreadsheets and rigs write them: `elongation_mm`, `force_N`,
+ * "Extension (mm)", "Load [kN]", `displacement_m` (force or load in N, kN or mN;
+ * elongation, extension or displacement in mm, m or um). The first column of
+ * each kind counts; values are converted to N and m.
  * Every further row holds numbers; lines starting with '#' are comments. The
  * elongation must rise from row to row (it may not stay or go back). Errors
  * name the file's line and column. */

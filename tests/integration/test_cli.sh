@@ -93,6 +93,15 @@ check "E-stop run still leaves its curve" [ -s "$tmp/f/curve.csv" ]
 check "E-stop EMCY in the log" grep -q ' 081#02FF' "$tmp/f/can.log"
 
 # an output that cannot be written: exit 3
+# a replayed curve in a spreadsheet's spelling; the report says what the
+# machine added to it (toe, frame, load cell), and the return stays unloaded
+printf 'Extension (mm),Force (N)\n0,0\n0.5,12.0\n0.6,14.0\n0.601,0\n' >"$tmp/sheet.csv"
+check "a CSV curve with the header 'Extension (mm),Force (N)' runs" \
+    $T run --quiet --no-plot --specimen "csv:$tmp/sheet.csv" --set load_cell_capacity_n=100 --out "$tmp/sheet"
+check "its report names what the machine adds" grep -q "replayed curve.*machine adds" "$tmp/sheet/report.txt"
+check "  the grips' toe among it" grep -q "grip_toe_mm 0.050 mm" "$tmp/sheet/report.txt"
+check "and once broken it carries nothing on the way back" \
+    awk -F, '$7 == "return" && $4 > 0.5 { bad = 1 } END { exit bad }' "$tmp/sheet/curve.csv"
 $T run --quiet --no-plot --out /proc/no/such/dir >/dev/null 2>"$tmp/io.err"
 check "unwritable output exits 3" [ $? -eq 3 ]
 

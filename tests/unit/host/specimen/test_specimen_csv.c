@@ -58,8 +58,11 @@ static void test_errors_name_the_line(void **state)
     expect_error("elongation_mm,force_n\n0,0\n0.1,x1\n", "line 3, column force_n: 'x1' is not a number");
     expect_error("elongation_mm,force_n\n0,0\n0.2,1\n0.2,2\n", "line 4, column elongation_mm: elongation 0.2 mm does not rise");
     expect_error("elongation_mm,force_n\n0,0\n0.3,1\n0.1,2\n", "line 4");
-    expect_error("elongation_mm,load\n0,0\n", "line 1: the header needs columns force_n");
-    expect_error("a,b\n", "elongation_mm (or extension_mm) and force_n");
+    expect_error("elongation_mm,load\n0,0\n", "line 1: the header needs a force column with its unit");
+    expect_error("a,b\n", "an elongation and a force column");
+    /* without a unit, or in one it does not know: refused, with what it takes */
+    expect_error("Extension,Force\n0,0\n", "understood: force_n, force_kn, \"Force (N)\"");
+    expect_error("elongation_mm,force_lbf\n0,0\n", "units N, kN, mN; mm, m, um");
     expect_error("", "empty file");
     expect_error("elongation_mm,force_n\n", "at least two rows");
     expect_error("elongation_mm,force_n\n0,0\n0.1\n", "line 3: missing force_n");
@@ -71,6 +74,41 @@ static void test_errors_name_the_line(void **state)
 }
 
 /* The specimen interpolates the curve, extrapolates below it and breaks past it. */
+/* Spreadsheets and rigs write the header their own way: case, spaces,
+ * brackets and the unit all vary; the values come out in N and m. */
+static void test_reads_common_header_spellings(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *header;
+        double to_n, to_m; /* a value of 1 in the file, in N and m */
+    } cases[] = {
+        { "elongation_mm,force_N", 1.0, 1e-3 },
+        { "Extension (mm),Force (N)", 1.0, 1e-3 },
+        { "time_s,Displacement [mm],Load [kN]", 1e3, 1e-3 },
+        { "extension_m,force_mn", 1e-3, 1.0 },
+        { "ELONGATION (um),FORCE (N)", 1.0, 1e-6 },
+        { "Elongation (\xc2\xb5m),force_kn", 1e3, 1e-6 },
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        char text[256];
+        const char *h = cases[k].header;
+        const int three = strncmp(h, "time_s", 6) == 0;
+        snprintf(text, sizeof text, three ? "%s\n0,0,0\n1,1,1\n2,2,3\n" : "%s\n0,0\n1,1\n2,3\n", h);
+        csv_curve_t c;
+        char err[256];
+        if (csv_curve_load(&c, write_file(text), err, sizeof err) != 0)
+            fail_msg("%s: %s", h, err);
+        unlink(path);
+        assert_int_equal(c.count, 3);
+        assert_near(c.elongation_m[1], cases[k].to_m, 1e-15 * cases[k].to_m);
+        assert_near(c.elongation_m[2], 2.0 * cases[k].to_m, 1e-15 * cases[k].to_m);
+        assert_near(c.force_n[1], cases[k].to_n, 1e-15 * cases[k].to_n);
+        assert_near(c.force_n[2], 3.0 * cases[k].to_n, 1e-15 * cases[k].to_n);
+        csv_curve_free(&c);
+    }
+}
+
 static void test_specimen_replays(void **state)
 {
     (void)state;
@@ -107,6 +145,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_reads_columns_in_any_order),
         cmocka_unit_test(test_errors_name_the_line),
+        cmocka_unit_test(test_reads_common_header_spellings),
         cmocka_unit_test(test_specimen_replays),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
