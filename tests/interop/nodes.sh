@@ -38,5 +38,11 @@ wait "$console"
 rc=$?
 kill -TERM "$firmware" 2>/dev/null
 wait "$firmware"
+# The plant leaves by itself 1 s after the last SYNC (--idle-exit 1); one that
+# never heard a SYNC (the firmware did not start) waits for one forever, as a
+# machine waits for its controller: stop it after a while.
+( sleep 5; kill -TERM "$plant" 2>/dev/null ) &
+stopper=$!
 wait "$plant"
+kill "$stopper" 2>/dev/null
 exit $rc
