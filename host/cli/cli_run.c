@@ -1,10 +1,13 @@
 /* cli_run.c - `tensile run`: a complete virtual test, its curve, results and CAN log. */
 #include <errno.h>                          /* errno */
+#include <fcntl.h>                          /* open */
 #include <getopt.h>                         /* getopt_long */
-#include <stdio.h>                          /* fprintf */
-#include <stdlib.h>                         /* strtod, system */
+#include <stdio.h>                          /* fprintf, rename */
+#include <stdlib.h>                         /* strtod */
 #include <string.h>                         /* strerror */
+#include <sys/wait.h>                       /* waitpid */
 #include <time.h>                           /* clock_gettime */
+#include <unistd.h>                         /* fork, execlp, chdir */
 #include "host/console/canlog.h"            /* canlog_write */
 #include "cli.h"                            /* exit codes */
 #include "cli_options.h"                    /* cli_test_option */
@@ -100,23 +103,47 @@ static double wall_now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* plot.png from curve.csv: gnuplot run with its script as one argument in the
+ * output directory, never through a shell, so that no part of a path a user
+ * gave is ever read as a command. It writes a part file, renamed when whole. */
 static void plot(const char *dir, bool quiet)
 {
-    if (system("command -v gnuplot >/dev/null 2>&1") != 0) {
+    static const char script[] =
+        "set terminal png size 900,600; set output '.plot.png.part';"
+        " set datafile separator ','; set key autotitle columnhead; set grid;"
+        " set xlabel 'extension (mm)'; set ylabel 'force (N)'; set title 'tensile test';"
+        " plot 'curve.csv' using 3:(stringcolumn(7) eq 'pull' || stringcolumn(7) eq 'preload' ? $4 : 1/0)"
+        " with lines title 'force'";
+    fflush(NULL);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const int null_fd = open("/dev/null", O_WRONLY);
+        if (null_fd >= 0) {
+            dup2(null_fd, STDOUT_FILENO);
+            dup2(null_fd, STDERR_FILENO);
+        }
+        if (chdir(dir) != 0)
+            _exit(126);
+        execlp("gnuplot", "gnuplot", "-e", script, (char *)NULL);
+        _exit(127); /* not installed */
+    }
+    int status = 0;
+    if (pid < 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) {
         if (!quiet)
-            fprintf(stderr, "tensile run: gnuplot not installed, no plot.png (apt-get install gnuplot-nox)\n");
+            fprintf(stderr, "tensile run: gnuplot could not be run, no plot.png\n");
         return;
     }
-    char cmd[8192];
-    snprintf(cmd, sizeof cmd,
-             "cd '%s' && gnuplot -e \"set terminal png size 900,600; set output '.plot.png.part';"
-             " set datafile separator ','; set key autotitle columnhead; set grid;"
-             " set xlabel 'extension (mm)'; set ylabel 'force (N)'; set title 'tensile test';"
-             " plot 'curve.csv' using 3:(stringcolumn(7) eq 'pull' || stringcolumn(7) eq 'preload' ? \\$4 : 1/0)"
-             " with lines title 'force'\" 2>/dev/null && mv .plot.png.part plot.png",
-             dir);
-    if (system(cmd) != 0 && !quiet)
-        fprintf(stderr, "tensile run: gnuplot failed, no plot.png\n");
+    char part[4200], png[4200];
+    snprintf(part, sizeof part, "%s/.plot.png.part", dir);
+    snprintf(png, sizeof png, "%s/plot.png", dir);
+    if (WEXITSTATUS(status) == 127) {
+        if (!quiet)
+            fprintf(stderr, "tensile run: gnuplot not installed, no plot.png (apt-get install gnuplot-nox)\n");
+    } else if (WEXITSTATUS(status) != 0 || rename(part, png) != 0) {
+        remove(part);
+        if (!quiet)
+            fprintf(stderr, "tensile run: gnuplot failed, no plot.png\n");
+    }
 }
 
 int cli_run(int argc, char **argv)

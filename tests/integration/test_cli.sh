@@ -102,6 +102,14 @@ check "its report names what the machine adds" grep -q "replayed curve.*machine 
 check "  the grips' toe among it" grep -q "grip_toe_mm 0.050 mm" "$tmp/sheet/report.txt"
 check "and once broken it carries nothing on the way back" \
     awk -F, '$7 == "return" && $4 > 0.5 { bad = 1 } END { exit bad }' "$tmp/sheet/curve.csv"
+# no shell ever sees a path the user gave (the plot runs gnuplot without one)
+rm -f "$tmp/PWNED"
+check "an output path with shell in it is only a path" \
+    $T run --quiet --specimen elastic --set load_cell_capacity_n=100 --out "$tmp/x';touch $tmp/PWNED;'"
+check "  and runs nothing" [ ! -e "$tmp/PWNED" ]
+if command -v gnuplot >/dev/null 2>&1; then
+    check "  its plot is made there all the same" [ -s "$tmp/x';touch $tmp/PWNED;'/plot.png" ]
+fi
 $T run --quiet --no-plot --out /proc/no/such/dir >/dev/null 2>"$tmp/io.err"
 check "unwritable output exits 3" [ $? -eq 3 ]
 
