@@ -208,10 +208,86 @@ static can_udp_err_t decode_object(const msgpack_object *obj, struct can_frame *
     return CAN_UDP_OK;
 }
 
+/* Big-endian unsigned of n bytes at p. */
+static uint32_t be(const uint8_t *p, unsigned n)
+{
+    uint32_t v = 0;
+    for (unsigned i = 0; i < n; i++)
+        v = (v << 8) | p[i];
+    return v;
+}
+
+/* Does every header in buf[0, len) claim no more than the bytes left? msgpack-c
+ * trusts a map's or an array's count and allocates its elements before it
+ * reads one, so that five bytes (dd ff ff ff ff, an array of 2^32 - 1) ask
+ * for 128 GiB. Walked first, a datagram's allocation is bounded by its own
+ * length: each element takes a byte at least, and so each claimed one must. */
+static bool msgpack_sizes_fit(const uint8_t *buf, size_t len)
+{
+    size_t pos = 0, pending = 1; /* objects still to read */
+    while (pending > 0) {
+        if (pos >= len || pending > len - pos)
+            return false;
+        const uint8_t b = buf[pos++];
+        pending--;
+        size_t skip = 0, count = 0;
+        unsigned n = 0; /* bytes of a length or count field */
+        if (b <= 0x7f || b >= 0xe0 || b == 0xc0 || b == 0xc2 || b == 0xc3) {
+            /* fixint, nil, bool: the byte itself */
+        } else if (b <= 0x8f) {
+            count = 2u * (b & 0x0fu);
+        } else if (b <= 0x9f) {
+            count = b & 0x0fu;
+        } else if (b <= 0xbf) {
+            skip = b & 0x1fu;
+        } else {
+            switch (b) {
+            case 0xc4: case 0xd9: n = 1; break;              /* bin8, str8 */
+            case 0xc5: case 0xda: n = 2; break;              /* bin16, str16 */
+            case 0xc6: case 0xdb: n = 4; break;              /* bin32, str32 */
+            case 0xc7: n = 1; skip = 1; break;               /* ext8: length, type */
+            case 0xc8: n = 2; skip = 1; break;
+            case 0xc9: n = 4; skip = 1; break;
+            case 0xca: skip = 4; break;                      /* float32 */
+            case 0xcb: skip = 8; break;                      /* float64 */
+            case 0xcc: case 0xd0: skip = 1; break;           /* (u)int8 */
+            case 0xcd: case 0xd1: skip = 2; break;
+            case 0xce: case 0xd2: skip = 4; break;
+            case 0xcf: case 0xd3: skip = 8; break;
+            case 0xd4: skip = 2; break;                      /* fixext 1..16: type and data */
+            case 0xd5: skip = 3; break;
+            case 0xd6: skip = 5; break;
+            case 0xd7: skip = 9; break;
+            case 0xd8: skip = 17; break;
+            case 0xdc: case 0xde: n = 2; break;              /* array16, map16 */
+            case 0xdd: case 0xdf: n = 4; break;              /* array32, map32 */
+            default: return false;                            /* 0xc1: never used */
+            }
+            if (n > 0) {
+                if (n > len - pos)
+                    return false;
+                const size_t v = be(buf + pos, n);
+                pos += n;
+                if (b == 0xdc || b == 0xdd)
+                    count = v;
+                else if (b == 0xde || b == 0xdf)
+                    count = 2 * v;
+                else
+                    skip += v;
+            }
+        }
+        if (skip > len - pos || count > len - pos)
+            return false;
+        pos += skip;
+        pending += count;
+    }
+    return true;
+}
+
 can_udp_err_t can_udp_decode(struct msgpack_zone *zone, const uint8_t *buf, size_t len,
                              struct can_frame *frame, double *timestamp_s)
 {
-    if (len == 0 || len > CAN_UDP_MAX_DATAGRAM)
+    if (len == 0 || len > CAN_UDP_MAX_DATAGRAM || !msgpack_sizes_fit(buf, len))
         return CAN_UDP_E_MSGPACK;
     size_t off = 0;
     msgpack_object obj;
