@@ -719,7 +719,10 @@ int cli_console(int argc, char **argv)
             continue;
         switch (opt) {
         case 'b': bus = optarg; break;
-        case 'o': out_dir = optarg; break;
+        case 'o':
+            if (!cli_out_dir("console", optarg, &out_dir))
+                return CLI_EXIT_USAGE;
+            break;
         case 'w':
             if (!cli_parse_number("console", "--wait", optarg, 0.01, 1e6, &wait_s))
                 return CLI_EXIT_USAGE;

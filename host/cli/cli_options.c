@@ -18,6 +18,16 @@ bool cli_parse_number(const char *cmd, const char *opt, const char *text, double
     return true;
 }
 
+bool cli_out_dir(const char *cmd, const char *text, const char **out)
+{
+    if (text[0] == '\0') {
+        fprintf(stderr, "tensile %s: --out wants a directory name, got an empty one\n", cmd);
+        return false;
+    }
+    *out = text;
+    return true;
+}
+
 int cli_test_option(const char *cmd, int opt, const char *arg, run_config_t *cfg)
 {
     char err[512], *end;

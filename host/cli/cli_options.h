@@ -19,6 +19,8 @@ int cli_test_option(const char *cmd, int opt, const char *arg, run_config_t *cfg
 
 /* The number in text for option opt of command cmd, within [lo, hi]; false
  * with the message printed. Every command's numeric options go through here. */
+/* --out DIR: a directory name (not empty); false with the message printed. */
+bool cli_out_dir(const char *cmd, const char *text, const char **out);
 bool cli_parse_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out);
 
 #endif /* CLI_OPTIONS_H */

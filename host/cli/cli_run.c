@@ -173,7 +173,8 @@ int cli_run(int argc, char **argv)
             continue;
         switch (opt) {
         case 'o':
-            out_dir = optarg;
+            if (!cli_out_dir("run", optarg, &out_dir))
+                return CLI_EXIT_USAGE;
             break;
         case 'v':
             if (!cli_parse_number("run", "--vtk", optarg, 1e-6, 1e6, &vtk_every_s))

@@ -7,6 +7,7 @@
 #include <stdlib.h> /* strtod, realloc */
 #include <ctype.h>  /* tolower, isalnum */
 #include <string.h> /* strcmp */
+#include <sys/stat.h> /* fstat */
 
 #define MAX_COLUMNS 64
 
@@ -88,7 +89,6 @@ static void on_field(void *data, size_t len, void *ctx)
 {
     reader_t *r = ctx;
     const char *text = data ? data : "";
-    (void)len;
     if (r->failed)
         return;
     if (r->row == 0) {
@@ -116,8 +116,13 @@ static void on_field(void *data, size_t len, void *ctx)
         char *end;
         errno = 0;
         double v = strtod(text, &end);
-        if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v)) {
+        /* All of the field, a NUL inside it included, must be the number. */
+        if (end == text || end != text + len) {
             failf(r, "' is not a number", text);
+            return;
+        }
+        if (!isfinite(v)) { /* 1e400: ERANGE too; 1e-320 is a (subnormal) number */
+            failf(r, "' is out of range", text);
             return;
         }
         if (r->column == r->col_elong) {
@@ -190,32 +195,60 @@ int csv_curve_load(csv_curve_t *curve, const char *path, char *err, size_t err_l
 {
     memset(curve, 0, sizeof *curve);
     FILE *fp = fopen(path, "r");
-    if (!fp) {
-        snprintf(err, err_len, "%s: %s", path, strerror(errno));
+    struct stat st;
+    if (!fp || fstat(fileno(fp), &st) != 0 || S_ISDIR(st.st_mode)) {
+        snprintf(err, err_len, "%s: %s", path, !fp ? strerror(errno) : "is a directory, not a curve file");
+        if (fp)
+            fclose(fp);
         return -1;
     }
     reader_t r = { .path = path, .curve = curve, .col_elong = -1, .col_force = -1, .err = err,
                    .err_len = err_len };
     struct csv_parser p;
     csv_init(&p, CSV_STRICT | CSV_APPEND_NULL | CSV_STRICT_FINI);
-    char *line = NULL;
-    size_t cap = 0;
-    ssize_t n;
-    while (!r.failed && (n = getline(&line, &cap, fp)) > 0) {
+    /* Lines of a bounded length from a bounded file: a curve is at most a
+     * few MB, and csv:/dev/zero must not grow until the machine runs out. */
+    static char line[CSV_CURVE_MAX_LINE + 1];
+    size_t total = 0;
+    for (int c = 0; !r.failed && c != EOF;) {
+        size_t n = 0;
+        while ((c = getc(fp)) != EOF) {
+            if (n == CSV_CURVE_MAX_LINE) {
+                snprintf(err, err_len, "%s line %ld: longer than %d bytes (not a curve?)", path, r.line + 1,
+                         CSV_CURVE_MAX_LINE);
+                r.failed = 1;
+                break;
+            }
+            line[n++] = (char)c;
+            if (c == '\n')
+                break;
+        }
+        if (r.failed || n == 0)
+            break;
+        total += n;
         r.line++;
+        if (total > CSV_CURVE_MAX_BYTES || curve->count >= CSV_CURVE_MAX_ROWS) {
+            snprintf(err, err_len, "%s line %ld: a curve is at most %d MB and %d rows", path, r.line,
+                     CSV_CURVE_MAX_BYTES >> 20, CSV_CURVE_MAX_ROWS);
+            r.failed = 1;
+            break;
+        }
         if (line[0] == '#')
             continue;
-        if (csv_parse(&p, line, (size_t)n, on_field, on_row, &r) != (size_t)n && !r.failed) {
+        if (csv_parse(&p, line, n, on_field, on_row, &r) != n && !r.failed) {
             snprintf(err, err_len, "%s line %ld: %s", path, r.line, csv_strerror(csv_error(&p)));
             r.failed = 1;
         }
+    }
+    if (!r.failed && ferror(fp)) {
+        snprintf(err, err_len, "%s: %s", path, strerror(errno));
+        r.failed = 1;
     }
     if (!r.failed && csv_fini(&p, on_field, on_row, &r) != 0) {
         snprintf(err, err_len, "%s line %ld: %s", path, r.line, csv_strerror(csv_error(&p)));
         r.failed = 1;
     }
     csv_free(&p);
-    free(line);
     fclose(fp);
     if (!r.failed && r.row == 0) {
         snprintf(err, err_len, "%s: empty file (a header with elongation_mm and force_n, then rows)", path);

@@ -14,6 +14,11 @@
 
 #include <stddef.h> /* size_t */
 
+/* Bounds of what is read: a line, the file, its rows. */
+#define CSV_CURVE_MAX_LINE 4096
+#define CSV_CURVE_MAX_BYTES (64 << 20)
+#define CSV_CURVE_MAX_ROWS 1000000
+
 typedef struct {
     double *elongation_m; /* rising */
     double *force_n;

@@ -49,6 +49,9 @@ expect_exit 2 "unknown specimen" run --specimen rubber
 expect_exit 2 "preset" run --specimen dem:nosuch
 expect_exit 2 "unexpected argument" run extra
 expect_exit 2 "max-time" run --max-time 0
+expect_exit 2 "out wants a directory name" run --out ""
+expect_exit 2 "is a directory, not a curve" run --specimen csv:/tmp
+expect_exit 2 "longer than 4096 bytes" run --specimen csv:/dev/zero
 
 # params lists the keys scripts rely on
 $T params >"$tmp/params" 2>&1

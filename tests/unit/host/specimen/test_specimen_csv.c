@@ -109,6 +109,52 @@ static void test_reads_common_header_spellings(void **state)
     }
 }
 
+/* What is read is bounded, and every refusal says what is wrong. */
+static void test_input_is_bounded_and_named(void **state)
+{
+    (void)state;
+    csv_curve_t c;
+    char err[256];
+    /* /dev/zero: one endless line, refused at the bound (it grew to 24 GB) */
+    assert_int_equal(csv_curve_load(&c, "/dev/zero", err, sizeof err), -1);
+    if (!strstr(err, "line 1: longer than 4096 bytes"))
+        fail_msg("/dev/zero: %s", err);
+    /* a directory is not an empty file */
+    assert_int_equal(csv_curve_load(&c, "/tmp", err, sizeof err), -1);
+    if (!strstr(err, "is a directory"))
+        fail_msg("/tmp: %s", err);
+    /* a NUL inside a field is not part of a number */
+    static const char nul[] = "elongation_mm,force_n\n0,0\n0.1,1\0002\n";
+    strcpy(path, "/tmp/test_csv_XXXXXX");
+    int nfd = mkstemp(path);
+    assert_true(nfd >= 0);
+    assert_true(write(nfd, nul, sizeof nul - 1) == (ssize_t)(sizeof nul - 1));
+    close(nfd);
+    assert_int_equal(csv_curve_load(&c, path, err, sizeof err), -1);
+    unlink(path);
+    if (!strstr(err, "line 3, column force_n") || !strstr(err, "is not a number"))
+        fail_msg("NUL: %s", err);
+    /* too large a number is out of range; a subnormal one is a number */
+    expect_error("elongation_mm,force_n\n0,0\n0.1,1e400\n", "'1e400' is out of range");
+    assert_int_equal(csv_curve_load(&c, write_file("elongation_mm,force_n\n0,0\n0.1,1e-320\n"), err, sizeof err), 0);
+    unlink(path);
+    assert_true(c.force_n[1] > 0.0 && c.force_n[1] < 1e-300);
+    csv_curve_free(&c);
+    /* more rows than a curve has */
+    strcpy(path, "/tmp/test_csv_XXXXXX");
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *fp = fdopen(fd, "w");
+    fputs("elongation_mm,force_n\n", fp);
+    for (long i = 0; i <= CSV_CURVE_MAX_ROWS; i++)
+        fprintf(fp, "%ld,1\n", i);
+    fclose(fp);
+    assert_int_equal(csv_curve_load(&c, path, err, sizeof err), -1);
+    unlink(path);
+    if (!strstr(err, "rows"))
+        fail_msg("rows: %s", err);
+}
+
 static void test_specimen_replays(void **state)
 {
     (void)state;
@@ -146,6 +192,7 @@ int main(void)
         cmocka_unit_test(test_reads_columns_in_any_order),
         cmocka_unit_test(test_errors_name_the_line),
         cmocka_unit_test(test_reads_common_header_spellings),
+        cmocka_unit_test(test_input_is_bounded_and_named),
         cmocka_unit_test(test_specimen_replays),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
