@@ -39,6 +39,8 @@ static int32_t mux_value(const proto_message_t *msg, const int32_t *raw)
     return PROTO_MUX_NONE;
 }
 
+/* Plain signals, the multiplexor and PROTO_MUX_OBJECT's raw value always;
+ * a multiplexed one for its value only. */
 static bool signal_present(const proto_signal_t *s, int32_t mux)
 {
     return s->mux < 0 || s->mux == mux;

@@ -255,12 +255,15 @@ proto_err_t proto_decode_sdo(const struct can_frame *f, uint32_t cob_id, proto_s
 /* ---- the table behind the codec (proto.def; its text: proto_text.h) ------- */
 #define PROTO_MUX_NONE (-1)  /* an ordinary signal */
 #define PROTO_MUX_SWITCH (-2) /* the multiplexor itself */
+/* The value of the object the multiplexor names (SDO data): always packed, raw;
+ * the DBC has one signal per object in its place (firmware/params.def). */
+#define PROTO_MUX_OBJECT (-3)
 
 typedef struct {
     uint8_t start_bit; /* Intel bit numbering: bit 0 = LSB of byte 0 */
     uint8_t length;    /* bits */
     bool is_signed;
-    int8_t mux;        /* PROTO_MUX_NONE, PROTO_MUX_SWITCH or the mux value */
+    int8_t mux;        /* PROTO_MUX_NONE, _SWITCH, _OBJECT or the mux value */
 } proto_signal_t;
 
 typedef struct {

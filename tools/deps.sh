@@ -13,6 +13,7 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #   can-utils: log2asc/canplayer read the CAN log back
 #   user-mode-linux + busybox-static: the guest with real SocketCAN (tools/uml)
 #   python3-can + python3-msgpack: the independent peer of the UDP transport
+#   python3-canmatrix: a second reader of docs/tensile.dbc (tests/interop/test_dbc_canmatrix.sh)
 #   lammps: the reference code beside the DEM in make bench (tools/bench_lammps.sh)
 #   gcc-aarch64-linux-gnu + libc6-dev-arm64-cross (only recommended by the
 #     compiler) + qemu-user + the arm64 runtime libraries: the aarch64 build
@@ -22,7 +23,7 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #     libc6:arm64 must have the native libc6's version, so apt may upgrade the
 #     native libc6 with it (a stable update); libgomp1 is for -fopenmp.
 optional="gcc-arm-none-eabi libnewlib-arm-none-eabi gnuplot-nox valgrind can-utils
-          user-mode-linux busybox-static python3-can python3-msgpack lammps
+          user-mode-linux busybox-static python3-can python3-msgpack python3-canmatrix lammps
           gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libc6:arm64 libcmocka0:arm64
           libcsv3:arm64 libmsgpackc2:arm64 libgomp1:arm64"
 if [ "${TENSILE_DEPS:-all}" = all ]; then

@@ -78,7 +78,10 @@ def decode(msg: Message, data: bytes) -> dict:
 
 def encode(msg: Message, **physical) -> bytes:
     payload = 0
+    mux = next((int(physical.get(s.name, 0)) for s in msg.signals if s.mux == "M"), None)
     for s in msg.signals:
+        if isinstance(s.mux, int) and s.mux != mux:
+            continue
         raw = round((physical.get(s.name, 0) - s.offset) / s.factor)
         payload |= (raw & ((1 << s.length) - 1)) << s.start
     return payload.to_bytes(msg.dlc, "little")
@@ -102,14 +105,18 @@ def main() -> int:
     state_name = values[(status.id, "State")]
     start = value_of(values, cmd, "Command", "start")
     peer_alive = 1 << 7  # CM_ SG_ STATUS Flags: "bit7 plant alive"
-    # Before START, one expedited SDO download (CiA 301 0x23 = 4 bytes) of
-    # sensor_timeout_ms (object 0x2070, `tensile params` / firmware/params.def):
-    # 100 ms, the value `tensile firmware` boots with already (the plant is a
-    # process on a shared machine, not a drive on a real-time bus; see
+    # Before START, one expedited SDO download of sensor_timeout_ms: 100 ms,
+    # the value `tensile firmware` boots with already (the plant is a process
+    # on a shared machine, not a drive on a real-time bus; see
     # docs/transports.md), written here as an operator would write any other
-    # parameter. The answer must be 0x60.
+    # parameter. Its object index (SdoIndex's value table), its signal (the
+    # one multiplexed for that index, in ms) and the command specifiers come
+    # from the DBC. The answer must be the download reply.
     sdo_rx, sdo_tx = by_name["SDO_RX_Controller"], by_name["SDO_TX_Controller"]
-    sdo_index, sdo_value, sdo_sent, sdo_done = 0x2070, 100, False, False
+    sdo_param, sdo_value, sdo_sent, sdo_done = "sensor_timeout_ms", 100, False, False
+    sdo_index = value_of(values, sdo_rx, "SdoIndex", sdo_param)
+    sdo_download = value_of(values, sdo_rx, "SdoCommand", "download")
+    sdo_reply = value_of(values, sdo_tx, "SdoCommand", "download_reply")
 
     samples, lost, last_seq, peak_telemetry, last_extension = 0, 0, None, 0.0, 0.0
     results, total = {}, None
@@ -125,17 +132,17 @@ def main() -> int:
                 continue  # not as the DBC says: not ours to trust
             sig = decode(msg, bytes(m.data))
             if msg is sdo_tx and sdo_sent and not sdo_done and int(sig["SdoIndex"]) == sdo_index:
-                if int(sig["SdoCommand"]) != 0x60:
+                if int(sig["SdoCommand"]) != sdo_reply:
                     print(f"dbc_console: SDO download refused: {sig}", file=sys.stderr)
                     break
                 sdo_done = True
-                print(f"dbc_console: sensor_timeout_ms = {sdo_value} by SDO", file=sys.stderr)
+                print(f"dbc_console: {sdo_param} = {sdo_value} by SDO (object 0x{sdo_index:04X})", file=sys.stderr)
             if msg is status:
                 state = state_name.get(int(sig["State"]), "?")
                 if not sdo_sent and int(sig["Flags"]) & peer_alive and state == "idle":
                     bus.send(can.Message(arbitration_id=sdo_rx.id, is_extended_id=False,
-                                         data=encode(sdo_rx, SdoCommand=0x23, SdoIndex=sdo_index,
-                                                     SdoSubindex=0, SdoData=sdo_value)))
+                                         data=encode(sdo_rx, SdoCommand=sdo_download, SdoIndex=sdo_index,
+                                                     SdoSubindex=0, **{sdo_param: sdo_value})))
                     sdo_sent = True
                 if started_at is None and sdo_done and int(sig["Flags"]) & peer_alive and state == "idle":
                     bus.send(can.Message(arbitration_id=cmd.id, data=encode(cmd, Command=start),

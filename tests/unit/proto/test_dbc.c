@@ -15,10 +15,11 @@
 #include <math.h>             /* llround, fabs */
 #include "proto/proto.h"      /* proto_messages, codec */
 #include "proto/proto_text.h" /* the table's names, factors, units */
+#include "firmware/params.h"  /* param_table: the SDO objects */
 #include "tests/test_util.h"  /* assert_near */
 
 #define MAX_MSG 32
-#define MAX_SIG 40
+#define MAX_SIG 64
 
 typedef struct {
     char name[48];
@@ -48,7 +49,7 @@ static int parse_dbc(void)
     FILE *f = fopen(dbc_path(), "r");
     if (!f)
         return -1;
-    char line[512];
+    char line[4096];
     dbc_message_t *cur = NULL;
     while (fgets(line, sizeof line, f)) {
         if (strncmp(line, "BO_ ", 4) == 0) {
@@ -103,7 +104,9 @@ static const dbc_message_t *dbc_find(unsigned id)
     return NULL;
 }
 
-/* Every table message is in the DBC with the same signals, and nothing more. */
+/* Every table message is in the DBC with the same signals, and nothing more;
+ * a PROTO_MUX_OBJECT signal (SDO data) is, in the DBC, one signal per object
+ * of the controller's dictionary (test_sdo_parameters_in_the_dbc checks them). */
 static void test_table_matches_dbc(void **state)
 {
     (void)state;
@@ -117,11 +120,21 @@ static void test_table_matches_dbc(void **state)
         assert_string_equal(dm->name, pt->name);
         assert_int_equal(dm->dlc, pm->dlc);
         assert_string_equal(dm->sender, pt->sender);
-        assert_int_equal(dm->signal_count, pm->signal_count);
+        int d = 0; /* the DBC's signal */
         for (int i = 0; i < pm->signal_count; i++) {
             const proto_signal_t *ps = &pm->signals[i];
             const proto_signal_text_t *pst = &pt->signals[i];
-            const dbc_signal_t *ds = &dm->signals[i];
+            if (ps->mux == PROTO_MUX_OBJECT) {
+                for (int p = 0; p < PARAM_COUNT; p++, d++) {
+                    assert_true(d < dm->signal_count);
+                    assert_int_equal(dm->signals[d].mux, param_table[p].od_index);
+                    assert_int_equal(dm->signals[d].start, ps->start_bit);
+                    assert_int_equal(dm->signals[d].length, ps->length);
+                }
+                continue;
+            }
+            assert_true(d < dm->signal_count);
+            const dbc_signal_t *ds = &dm->signals[d++];
             assert_string_equal(ds->name, pst->name);
             assert_int_equal(ds->start, ps->start_bit);
             assert_int_equal(ds->length, ps->length);
@@ -141,6 +154,7 @@ static void test_table_matches_dbc(void **state)
             /* signals stay inside the frame */
             assert_true(ps->start_bit + ps->length <= 8 * pm->dlc);
         }
+        assert_int_equal(d, dm->signal_count);
     }
 }
 
@@ -331,8 +345,8 @@ static void test_dbc_to_codec(void **state)
 }
 
 /* The DBC's value table of a signal: "VAL_ id Name v "text" v "text" ... ;".
- * Returns how many pairs; names[v] gets each text (v < max). */
-static int dbc_values(unsigned id, const char *signal, char names[][32], int max)
+ * Returns how many pairs; names[v - base] gets each text (base <= v < base + max). */
+static int dbc_values_wide(unsigned id, const char *signal, int base, char names[][32], int max)
 {
     FILE *f = fopen(dbc_path(), "r");
     assert_non_null(f);
@@ -346,14 +360,19 @@ static int dbc_values(unsigned id, const char *signal, char names[][32], int max
         int v, used;
         char text[32];
         while (sscanf(p, "%d \"%31[^\"]\"%n", &v, text, &used) == 2) {
-            assert_true(v >= 0 && v < max);
-            snprintf(names[v], sizeof names[v], "%s", text);
+            assert_true(v >= base && v < base + max);
+            snprintf(names[v - base], sizeof names[v - base], "%s", text);
             pairs++;
             p += used;
         }
     }
     fclose(f);
     return pairs;
+}
+
+static int dbc_values(unsigned id, const char *signal, char names[][32], int max)
+{
+    return dbc_values_wide(id, signal, 0, names, max);
 }
 
 /* Result indices and methods: the DBC names every value the codec has, with
@@ -381,6 +400,93 @@ static void test_result_names_and_ranges(void **state)
     }
 }
 
+/* The DBC's reading of a multiplexed frame: the multiplexor's raw value picks
+ * the one signal multiplexed for it (NULL when none is). */
+static const dbc_signal_t *dbc_muxed(const dbc_message_t *m, const struct can_frame *f)
+{
+    const dbc_signal_t *sw = NULL;
+    for (int i = 0; i < m->signal_count; i++)
+        if (m->signals[i].mux == -2)
+            sw = &m->signals[i];
+    if (sw == NULL)
+        return NULL;
+    int value = (int)dbc_decode(sw, f);
+    for (int i = 0; i < m->signal_count; i++)
+        if (m->signals[i].mux == value && m->signals[i].mux >= 0)
+            return &m->signals[i];
+    return NULL;
+}
+
+/* The SDO messages, multiplexed by SdoIndex: one signal per object of the
+ * controller's dictionary (firmware/params.def), its key as its name, signed
+ * (every object is an INTEGER32, docs/firmware.md), factor 1/scale, the key's
+ * unit, the table's range. So a DBC-only reader decodes a negative parameter
+ * (travel_min_mm, -20 mm by default) as the negative number it is. */
+static void test_sdo_parameters_in_the_dbc(void **state)
+{
+    (void)state;
+    const uint32_t ids[] = { PROTO_ID_SDO_TX(PROTO_NODE_CONTROLLER), PROTO_ID_SDO_RX(PROTO_NODE_CONTROLLER) };
+    static char names[256][32];
+    for (int k = 0; k < 2; k++) {
+        const dbc_message_t *m = dbc_find(ids[k]);
+        assert_non_null(m);
+        assert_int_equal(dbc_sig(m, "SdoIndex", -1)->mux, -2);
+        int muxed = 0;
+        for (int i = 0; i < m->signal_count; i++)
+            muxed += m->signals[i].mux >= 0;
+        assert_int_equal(muxed, PARAM_COUNT);
+        for (int p = 0; p < PARAM_COUNT; p++) {
+            const param_desc_t *d = &param_table[p];
+            const dbc_signal_t *s = NULL;
+            for (int i = 0; i < m->signal_count; i++)
+                if (m->signals[i].mux == d->od_index)
+                    s = &m->signals[i];
+            if (s == NULL)
+                fail_msg("%s: no signal multiplexed for object 0x%04X (%s)", m->name, d->od_index, d->key);
+            assert_string_equal(s->name, d->key);
+            assert_int_equal(s->start, 32);
+            assert_int_equal(s->length, 32);
+            assert_true(s->is_signed);
+            assert_near(s->factor * d->scale, 1.0, 1e-12);
+            assert_string_equal(s->unit, d->unit);
+            assert_near(s->min, (double)d->min / d->scale, 1e-9 * (1 + fabs(s->min)));
+            assert_near(s->max, (double)d->max / d->scale, 1e-9 * (1 + fabs(s->max)));
+            /* the codec's frames, read by the DBC: the default, both limits */
+            const int32_t values[] = { d->def, d->min, d->max };
+            for (int v = 0; v < 3; v++) {
+                struct can_frame f;
+                proto_sdo_t sdo = { k == 0 ? PROTO_SDO_SCS_UPLOAD : PROTO_SDO_CCS_DOWNLOAD, d->od_index, 0,
+                                    (uint32_t)values[v] };
+                proto_encode_sdo(&f, ids[k], &sdo);
+                const dbc_signal_t *got = dbc_muxed(m, &f);
+                assert_ptr_equal(got, s);
+                assert_near(dbc_decode(got, &f), (double)values[v] / d->scale, 1e-9 * (1 + fabs(s->max)));
+            }
+        }
+        /* the issue's case: -20 mm, not 4274967296 */
+        struct can_frame f;
+        proto_sdo_t sdo = { PROTO_SDO_SCS_UPLOAD, param_table[PARAM_TRAVEL_MIN_NM].od_index, 0, (uint32_t)-20000000 };
+        proto_encode_sdo(&f, ids[k], &sdo);
+        assert_near(dbc_decode(dbc_muxed(m, &f), &f), -20.0, 1e-12);
+        /* SdoIndex names every object by its key */
+        memset(names, 0, sizeof names);
+        assert_int_equal(dbc_values_wide(ids[k], "SdoIndex", 0x2000, names, 256), PARAM_COUNT);
+        for (int p = 0; p < PARAM_COUNT; p++)
+            assert_string_equal(names[param_table[p].od_index - 0x2000], param_table[p].key);
+    }
+    /* the command specifiers are named, the abort included */
+    static char cs[256][32];
+    memset(cs, 0, sizeof cs);
+    dbc_values_wide(ids[0], "SdoCommand", 0, cs, 256);
+    assert_string_equal(cs[PROTO_SDO_SCS_UPLOAD], "upload_reply");
+    assert_string_equal(cs[PROTO_SDO_SCS_DOWNLOAD], "download_reply");
+    assert_string_equal(cs[PROTO_SDO_ABORT], "abort");
+    memset(cs, 0, sizeof cs);
+    dbc_values_wide(ids[1], "SdoCommand", 0, cs, 256);
+    assert_string_equal(cs[PROTO_SDO_CCS_DOWNLOAD], "download");
+    assert_string_equal(cs[PROTO_SDO_CCS_UPLOAD], "upload");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -388,6 +494,7 @@ int main(void)
         cmocka_unit_test(test_result_names_and_ranges),
         cmocka_unit_test(test_codec_to_dbc),
         cmocka_unit_test(test_dbc_to_codec),
+        cmocka_unit_test(test_sdo_parameters_in_the_dbc),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
