@@ -3,7 +3,7 @@
 #include <string.h> /* strcmp */
 
 const param_desc_t param_table[PARAM_COUNT] = {
-#define PARAM(id, od, key_, unit_, scale_, min_, max_, def_, access_, help_) \
+#define PARAM(id, od, key_, unit_, scale_, stored_, min_, max_, def_, access_, help_) \
     { od, key_, unit_, scale_, min_, max_, def_, access_, help_ },
 #include "params.def"
 #undef PARAM

@@ -12,7 +12,7 @@
 typedef enum { PARAM_ANY = 0, PARAM_IDLE = 1 } param_access_t;
 
 typedef enum {
-#define PARAM(id, od, key, unit, scale, min, max, def, access, help) PARAM_##id,
+#define PARAM(id, od, key, unit, scale, stored, min, max, def, access, help) PARAM_##id,
 #include "params.def"
 #undef PARAM
     PARAM_COUNT

@@ -12,7 +12,9 @@ int cli_params(int argc, char **argv)
     while ((opt = getopt_long(argc, argv, "h", options, NULL)) != -1) {
         if (opt == 'h') {
             printf("usage: tensile params\n\nLists every KEY that `tensile run --set KEY=VALUE` takes, with its "
-                   "unit,\ndefault, allowed range and meaning. Values are in the unit the key names.\n");
+                   "unit,\ndefault, allowed range and meaning. Values are in the unit the key names.\n"
+                   "A controller key also has its object INDEX (subindex 0) in the controller's\n"
+                   "dictionary and the STORED unit of the integer SDO carries (`tensile eds`).\n");
             return CLI_EXIT_OK;
         }
         return CLI_EXIT_USAGE;

@@ -5,6 +5,7 @@
 #include <stdlib.h>            /* strtod */
 #include <string.h>            /* strchr, strlen */
 #include "firmware/analysis.h" /* analysis_window_check */
+#include "od.h"                /* od_stored_unit */
 
 void settings_defaults(settings_t *s)
 {
@@ -162,17 +163,22 @@ int settings_check(const settings_t *s, char *err, size_t err_len)
 
 void settings_print_table(FILE *out)
 {
-    char a[32], b[32], c[32];
-    fprintf(out, "%-32s %-8s %12s %14s %14s  %s\n", "key", "unit", "default", "min", "max", "meaning");
-    fprintf(out, "# controller (firmware/params.def; sent to the controller over SDO)\n");
+    char a[32], b[32], c[32], idx[8];
+    fprintf(out, "%-32s %-6s %-8s %12s %14s %14s %-8s  %s\n", "key", "index", "unit", "default", "min", "max",
+            "stored", "meaning");
+    fprintf(out, "# controller (firmware/params.def): sent over SDO to object INDEX, subindex 0, an INTEGER32\n"
+                 "# in the STORED unit (docs/tensile.eds)\n");
     for (int i = 0; i < PARAM_COUNT; i++) {
         const param_desc_t *d = &param_table[i];
-        fprintf(out, "%-32s %-8s %12s %14s %14s  %s\n", d->key, d->unit, fmt_user(a, sizeof a, d->def, d->scale),
-                fmt_user(b, sizeof b, d->min, d->scale), fmt_user(c, sizeof c, d->max, d->scale), d->help);
+        snprintf(idx, sizeof idx, "0x%04X", (unsigned)d->od_index);
+        fprintf(out, "%-32s %-6s %-8s %12s %14s %14s %-8s  %s\n", d->key, idx, d->unit,
+                fmt_user(a, sizeof a, d->def, d->scale), fmt_user(b, sizeof b, d->min, d->scale),
+                fmt_user(c, sizeof c, d->max, d->scale), od_stored_unit((param_id_t)i), d->help);
     }
     fprintf(out, "# machine and specimen (host/common/hparams.def, host/common/dem_params.def)\n");
     for (int i = 0; i < HPARAM_COUNT; i++) {
         const hparam_desc_t *d = &hparam_table[i];
-        fprintf(out, "%-32s %-8s %12g %14g %14g  %s\n", d->key, d->unit, d->def, d->min, d->max, d->help);
+        fprintf(out, "%-32s %-6s %-8s %12g %14g %14g %-8s  %s\n", d->key, "-", d->unit, d->def, d->min, d->max, "-",
+                d->help);
     }
 }

@@ -56,6 +56,13 @@ for k in speed_mm_per_min specimen_modulus_mpa specimen_strength_mpa neck_width_
          load_cell_capacity_n preload_n break_threshold_pct; do
     check "params lists $k" grep -q "^$k " "$tmp/params"
 done
+# each controller key with its object index (subindex 0) and the unit it is stored in
+check "params shows sensor_timeout_ms at object 0x2070, stored in ms" \
+    grep -qE "^sensor_timeout_ms +0x2070 +ms .* ms +missing sensor samples" "$tmp/params"
+check "params shows travel_min_mm at object 0x2030, stored in nm" \
+    grep -qE "^travel_min_mm +0x2030 +mm +-20 .* nm +soft travel limit" "$tmp/params"
+check "params shows every controller key's object index" sh -c "
+    [ \$(grep -cE '^[a-z_0-9]+ +0x20[0-9A-F]{2} ' '$tmp/params') -eq \$(grep -c '^PARAM(' firmware/params.def) ]"
 
 # two runs with one seed: byte-identical files; another seed: another curve
 check "run A completes" $T run --quiet --no-plot --seed 7 --out "$tmp/a"

@@ -27,8 +27,8 @@ import canmatrix.formats  # noqa: E402
 dbc, params_def = sys.argv[1], sys.argv[2]
 text = re.sub(r"/\*.*?\*/", "", open(params_def, encoding="utf-8").read(), flags=re.S)
 params = []
-for m in re.finditer(r'PARAM\(\s*(\w+),\s*(0x[0-9A-Fa-f]+),\s*"([^"]*)",\s*"([^"]*)",\s*(-?\d+),\s*(-?\d+),'
-                     r'\s*(-?\d+),\s*(-?\d+),', text):
+for m in re.finditer(r'PARAM\(\s*(\w+),\s*(0x[0-9A-Fa-f]+),\s*"([^"]*)",\s*"([^"]*)",\s*(-?\d+),\s*"[^"]*",'
+                     r'\s*(-?\d+),\s*(-?\d+),\s*(-?\d+),', text):
     params.append(dict(key=m.group(3), index=int(m.group(2), 16), unit=m.group(4), scale=int(m.group(5)),
                        values=[int(m.group(i)) for i in (8, 6, 7)]))  # default, min, max
 assert len(params) > 30, f"params.def: {len(params)} parameters read"
