@@ -13,6 +13,7 @@ enum {
 
 int cli_run(int argc, char **argv);
 int cli_params(int argc, char **argv);
+int cli_eds(int argc, char **argv);
 /* host/cli/cli_nodes.c: each node as its own process on a real bus */
 int cli_firmware(int argc, char **argv);
 int cli_plant(int argc, char **argv);

@@ -64,6 +64,15 @@ check "params shows travel_min_mm at object 0x2030, stored in nm" \
 check "params shows every controller key's object index" sh -c "
     [ \$(grep -cE '^[a-z_0-9]+ +0x20[0-9A-F]{2} ' '$tmp/params') -eq \$(grep -c '^PARAM(' firmware/params.def) ]"
 
+# the object dictionary for CANopen tools: docs/tensile.eds is what `tensile eds`
+# writes from the table now (tests/unit/host/common/test_eds.c reads it back)
+check "eds --help exits 0" sh -c "$T eds --help | grep -q -- '--out'"
+check "eds writes the committed docs/tensile.eds (else: build/tensile eds --out docs/tensile.eds)" \
+    sh -c "$T eds | cmp -s - docs/tensile.eds"
+check "eds --out FILE writes the same" sh -c "$T eds --out '$tmp/t.eds' && cmp -s '$tmp/t.eds' docs/tensile.eds"
+check "eds has sensor_timeout_ms at 0x2070" sh -c "$T eds | grep -A1 -x '\[2070\]' | grep -qx 'ParameterName=sensor_timeout_ms'"
+check "eds into a missing directory exits 3" sh -c "$T eds --out '$tmp/no/such/dir/t.eds' 2>/dev/null; [ \$? -eq 3 ]"
+
 # two runs with one seed: byte-identical files; another seed: another curve
 check "run A completes" $T run --quiet --no-plot --seed 7 --out "$tmp/a"
 check "run B completes" $T run --quiet --no-plot --seed 7 --out "$tmp/b"
