@@ -221,6 +221,29 @@ static void protocol_error(uint32_t *counter, uint32_t can_id)
 
 static void reset(bool node);
 
+/* CiA 301's error register as it stands: the causes of this fault episode in
+ * FAULT, nothing outside it. */
+static uint8_t error_register_now(void)
+{
+    uint8_t reg = 0;
+    if (ctl.fault_code == 0)
+        return 0;
+    for (uint32_t c = 0; c < SAFETY_CAUSE_COUNT; c++)
+        if (ctl.safety.reported & SAFETY_BIT(c))
+            reg |= safety_error_register((safety_cause_t)c);
+    return reg;
+}
+
+/* A host command refused: counted, and its reason on the bus, one EMCY per
+ * refused command (none in NMT STOPPED, where CiA 301 allows none and the
+ * heartbeat says why). */
+static void refused(uint8_t command, uint8_t why)
+{
+    ctl.view.commands_refused++;
+    ctl.view.last_refusal = why;
+    send_emcy(PROTO_EMCY_REFUSED(why), error_register_now(), command);
+}
+
 static void on_host_cmd(const struct can_frame *f)
 {
     proto_host_cmd_t m;
@@ -230,12 +253,12 @@ static void on_host_cmd(const struct can_frame *f)
     }
     ctl.view.commands++;
     if (!nmt_operational(&ctl.nmt)) { /* RPDOs are off outside operational */
-        ctl.view.commands_refused++;
+        refused(m.command, PROTO_REFUSED_NOT_OPERATIONAL);
         return;
     }
     if (m.command == PROTO_CMD_RESULTS) {
         if (!ctl.analysis.final) {
-            ctl.view.commands_refused++;
+            refused(m.command, PROTO_REFUSED_NO_RESULTS);
             return;
         }
         tele_results_begin(&ctl.tele, (uint8_t)ctl.seq.tests);
@@ -243,10 +266,8 @@ static void on_host_cmd(const struct can_frame *f)
     }
     seq_in_t in = seq_inputs();
     seq_event_t ev = seq_command(&ctl.seq, m.command, m.argument, &in);
-    if (ev.verdict != SEQ_ACCEPTED) {
-        ctl.view.commands_refused++;
-        ctl.view.last_refusal = ev.verdict;
-    }
+    if (ev.verdict != SEQ_ACCEPTED)
+        refused(m.command, ev.verdict);
     apply(&ev);
 }
 

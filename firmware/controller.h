@@ -69,7 +69,7 @@ typedef struct {
     /* counters */
     uint32_t commands;          /* host commands received */
     uint32_t commands_refused;
-    uint8_t last_refusal;       /* seq_verdict_t of the last refused command */
+    uint8_t last_refusal;       /* proto_refusal_t of the last refused command (its EMCY's reason) */
     uint32_t frames_rx;
     uint32_t frames_malformed;  /* addressed to the controller, undecodable */
     uint32_t frames_unknown;    /* addressed to the controller, no such object */

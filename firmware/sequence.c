@@ -69,12 +69,26 @@ static bool moving_state(uint8_t st)
     }
 }
 
+/* What a motion needs: NMT operational, the plant alive; the calibration too
+ * where the force counts. SEQ_ACCEPTED, or the first that is missing. */
+static seq_verdict_t not_ready(const seq_in_t *in, bool need_calibration)
+{
+    if (!in->can_move)
+        return SEQ_REFUSED_NOT_OPERATIONAL;
+    if (!in->peer_ok)
+        return SEQ_REFUSED_NO_PLANT;
+    if (need_calibration && !in->ready)
+        return SEQ_REFUSED_CALIBRATION;
+    return SEQ_ACCEPTED;
+}
+
 static seq_event_t cmd_start(seq_t *s, const seq_in_t *in)
 {
     if (s->state != PROTO_STATE_IDLE)
         return refuse(s, SEQ_REFUSED_STATE);
-    if (!in->peer_ok || !in->ready || !in->can_move)
-        return refuse(s, SEQ_REFUSED_NOT_READY);
+    seq_verdict_t why = not_ready(in, true);
+    if (why != SEQ_ACCEPTED)
+        return refuse(s, why);
     if (into_limit(in, +1))
         return refuse(s, SEQ_REFUSED_LIMIT);
     if (in->method_conflict)
@@ -106,8 +120,9 @@ static seq_event_t cmd_return(seq_t *s, const seq_in_t *in)
         return refuse(s, SEQ_REFUSED_STATE);
     if (!s->has_start)
         return refuse(s, SEQ_REFUSED_STATE);
-    if (!in->peer_ok || !in->can_move)
-        return refuse(s, SEQ_REFUSED_NOT_READY);
+    seq_verdict_t why = not_ready(in, false);
+    if (why != SEQ_ACCEPTED)
+        return refuse(s, why);
     int32_t dir = s->start_position_nm > in->position_nm ? 1 : (s->start_position_nm < in->position_nm ? -1 : 0);
     if (into_limit(in, dir))
         return refuse(s, SEQ_REFUSED_LIMIT);
@@ -118,8 +133,10 @@ static seq_event_t cmd_tare(seq_t *s, const seq_in_t *in)
 {
     if (s->state != PROTO_STATE_IDLE)
         return refuse(s, SEQ_REFUSED_STATE);
-    if (!in->peer_ok || !in->ready)
-        return refuse(s, SEQ_REFUSED_NOT_READY);
+    if (!in->peer_ok) /* the drive stays off: NMT operational is not needed */
+        return refuse(s, SEQ_REFUSED_NO_PLANT);
+    if (!in->ready)
+        return refuse(s, SEQ_REFUSED_CALIBRATION);
     s->tare_only = true;
     return enter(s, PROTO_STATE_TARE);
 }
@@ -132,8 +149,9 @@ static seq_event_t cmd_jog(seq_t *s, int32_t v, const seq_in_t *in)
         return s->state == PROTO_STATE_JOG ? enter(s, PROTO_STATE_IDLE) : stay(s);
     if (fx_abs_sat(v) > s->cfg.max_velocity_nm_per_s)
         return refuse(s, SEQ_REFUSED_VALUE);
-    if (!in->peer_ok || !in->can_move)
-        return refuse(s, SEQ_REFUSED_NOT_READY);
+    seq_verdict_t why = not_ready(in, false);
+    if (why != SEQ_ACCEPTED)
+        return refuse(s, why);
     if (into_limit(in, v > 0 ? 1 : -1))
         return refuse(s, SEQ_REFUSED_LIMIT);
     s->jog_nm_per_s = v;

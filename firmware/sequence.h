@@ -21,12 +21,14 @@
  * The module decides and the controller acts: every call returns the state it
  * left the machine in and whether that state was just entered; the controller
  * runs the entry actions (drive, tare, zero, results). A command that does not
- * fit the state, or whose preconditions fail, is refused whole and counted. */
+ * fit the state, or whose preconditions fail, is refused whole and counted,
+ * with the reason (the verdict) that the controller sends on the bus. */
 #ifndef SEQUENCE_H
 #define SEQUENCE_H
 
-#include <stdbool.h> /* bool */
-#include <stdint.h>  /* int32_t, uint8_t, uint32_t */
+#include <stdbool.h>      /* bool */
+#include <stdint.h>       /* int32_t, uint8_t, uint32_t */
+#include "proto/proto.h"  /* PROTO_REFUSED_*: the reasons on the bus */
 
 #define SEQ_BROKEN_DWELL_TICKS 100 /* stand still after a break before returning */
 
@@ -52,14 +54,18 @@ typedef struct {
     bool method_conflict;     /* the test method's parameters contradict each other */
 } seq_in_t;
 
+/* A refusal is the reason the controller sends on the bus (proto_refusal_t,
+ * EMCY PROTO_EMCY_REFUSED(verdict)). */
 typedef enum {
     SEQ_ACCEPTED = 0,
-    SEQ_REFUSED_STATE = 1,   /* the command does not fit the state */
-    SEQ_REFUSED_NOT_READY = 2, /* plant lost, calibration unusable, not operational */
-    SEQ_REFUSED_LIMIT = 3,   /* the motion would go into an active limit */
-    SEQ_REFUSED_VALUE = 4,   /* argument out of range (jog speed) */
-    SEQ_REFUSED_CLEAR = 5,   /* clear while a fault cause is still present */
-    SEQ_REFUSED_METHOD = 6,  /* START with a test method that does not fit together (crossed windows) */
+    SEQ_REFUSED_STATE = PROTO_REFUSED_STATE,             /* the command does not fit the state */
+    SEQ_REFUSED_NO_PLANT = PROTO_REFUSED_NO_PLANT,       /* the plant is not alive (peer_ok) */
+    SEQ_REFUSED_CALIBRATION = PROTO_REFUSED_CALIBRATION, /* calibration unusable (ready) */
+    SEQ_REFUSED_NOT_OPERATIONAL = PROTO_REFUSED_NOT_OPERATIONAL, /* NMT not operational (can_move) */
+    SEQ_REFUSED_LIMIT = PROTO_REFUSED_LIMIT,             /* the motion would go into an active limit */
+    SEQ_REFUSED_VALUE = PROTO_REFUSED_VALUE,             /* argument out of range (jog speed) */
+    SEQ_REFUSED_CLEAR = PROTO_REFUSED_FAULT_PRESENT,     /* clear while a fault cause is still present */
+    SEQ_REFUSED_METHOD = PROTO_REFUSED_METHOD,           /* START with crossed test-method windows */
 } seq_verdict_t;
 
 typedef struct {

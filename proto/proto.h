@@ -104,6 +104,33 @@ typedef enum { /* HOST_CMD.command */
 #define PROTO_EMCY_OVERLOAD 0xFF01U      /* force above the load cell's rating */
 #define PROTO_EMCY_ESTOP 0xFF02U         /* emergency stop input */
 
+/* Why a host command was refused. The controller answers every refused
+ * HOST_CMD with an EMCY of code PROTO_EMCY_REFUSED(reason), the refused
+ * command in its value, the state in its state byte, and the error register as
+ * it stands (a refusal leaves no error behind, so no error reset follows).
+ * docs/firmware.md, "Refused commands". */
+typedef enum {
+    PROTO_REFUSED_STATE = 1,           /* the command does not fit the state */
+    PROTO_REFUSED_NO_PLANT = 2,        /* the plant is not alive: no heartbeat or samples (PEER_OK clear) */
+    PROTO_REFUSED_CALIBRATION = 3,     /* the load-cell calibration is unusable (span = zero counts) */
+    PROTO_REFUSED_NOT_OPERATIONAL = 4, /* NMT pre-operational: PDOs are not processed */
+    PROTO_REFUSED_LIMIT = 5,           /* the motion would go into an active limit */
+    PROTO_REFUSED_VALUE = 6,           /* the argument is out of range (jog speed) */
+    PROTO_REFUSED_FAULT_PRESENT = 7,   /* CLEAR_FAULT while a fault cause is still present */
+    PROTO_REFUSED_METHOD = 8,          /* START with a test method whose windows are crossed */
+    PROTO_REFUSED_NO_RESULTS = 9,      /* RESULTS with no result set */
+    PROTO_REFUSED_COUNT = 10,
+} proto_refusal_t;
+#define PROTO_EMCY_REFUSED_BASE 0xFF10U /* device specific (CiA 301 0xFFxx) */
+#define PROTO_EMCY_REFUSED(reason) ((uint16_t)(PROTO_EMCY_REFUSED_BASE + (reason)))
+/* The reason of a refusal's EMCY code, or 0 when the code is no refusal. */
+static inline uint8_t proto_emcy_refusal(uint16_t code)
+{
+    return code > PROTO_EMCY_REFUSED_BASE && code < PROTO_EMCY_REFUSED_BASE + PROTO_REFUSED_COUNT
+               ? (uint8_t)(code - PROTO_EMCY_REFUSED_BASE)
+               : 0;
+}
+
 /* CiA 301 error register (EMCY byte 2) bits */
 #define PROTO_ERRREG_GENERIC 0x01U
 #define PROTO_ERRREG_COMMUNICATION 0x10U

@@ -42,8 +42,39 @@ const char *proto_emcy_name(uint16_t code)
     case PROTO_EMCY_TRAVEL_LIMIT: return "travel_limit";
     case PROTO_EMCY_OVERLOAD: return "overload";
     case PROTO_EMCY_ESTOP: return "estop";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_STATE): return "refused_state";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_NO_PLANT): return "refused_no_plant";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_CALIBRATION): return "refused_calibration";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_NOT_OPERATIONAL): return "refused_not_operational";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_LIMIT): return "refused_limit";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_VALUE): return "refused_value";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_FAULT_PRESENT): return "refused_fault_present";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_METHOD): return "refused_method";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_NO_RESULTS): return "refused_no_results";
     default: return "unknown";
     }
+}
+
+const char *proto_refusal_text(uint8_t reason)
+{
+    switch (reason) {
+    case PROTO_REFUSED_STATE: return "the command does not fit the controller's state";
+    case PROTO_REFUSED_NO_PLANT: return "the controller does not see its plant (no heartbeat or sensor samples)";
+    case PROTO_REFUSED_CALIBRATION: return "the load-cell calibration is unusable";
+    case PROTO_REFUSED_NOT_OPERATIONAL: return "the controller is not NMT operational";
+    case PROTO_REFUSED_LIMIT: return "the motion would go into an active travel limit";
+    case PROTO_REFUSED_VALUE: return "the argument is out of range";
+    case PROTO_REFUSED_FAULT_PRESENT: return "a fault cause is still present";
+    case PROTO_REFUSED_METHOD: return "the test method's windows are crossed (lower >= upper)";
+    case PROTO_REFUSED_NO_RESULTS: return "there is no result set";
+    default: return "unknown reason";
+    }
+}
+
+const char *proto_cmd_name(uint8_t command)
+{
+    static const char *const names[] = { "none", "start", "stop", "return", "tare", "jog", "results", "clear_fault" };
+    return command < N_(names) ? names[command] : "unknown";
 }
 
 const char *proto_state_name(uint8_t state)

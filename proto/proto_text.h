@@ -27,10 +27,15 @@ typedef struct {
 const proto_message_text_t *proto_message_text(const proto_message_t *msg);
 const proto_signal_text_t *proto_signal_text(const proto_message_t *msg, uint8_t i);
 
-/* Name of an EMCY code, of a state, of a result, of a method; "unknown" when none. */
+/* Name of an EMCY code (a refused command's too: "refused_no_plant"), of a
+ * state, of a result, of a method; "unknown" when none. */
 const char *proto_emcy_name(uint16_t code);
 const char *proto_state_name(uint8_t state);
 const char *proto_result_name(uint8_t index);
 const char *proto_method_name(uint8_t method);
+/* Name of a HOST_CMD command ("start"), as the DBC's value table has it. */
+const char *proto_cmd_name(uint8_t command);
+/* Why a command was refused (proto_refusal_t), in words. */
+const char *proto_refusal_text(uint8_t reason);
 
 #endif /* PROTO_TEXT_H */

@@ -176,12 +176,32 @@ static void on_result(console_t *c, const proto_result_t *m)
     c->results_complete = have >= c->result_total;
 }
 
+/* A refused command (the controller's EMCY PROTO_EMCY_REFUSED): the console's
+ * own START ends the run with the reason; a refusal of anything else (another
+ * node's command, say) is noted only. */
+static void on_refusal(console_t *c, const proto_emcy_t *m)
+{
+    c->stats.refusals++;
+    c->last_refusal = *m;
+    if (c->phase != CONSOLE_START || !c->start_sent || m->value != PROTO_CMD_START)
+        return;
+    char msg[240];
+    snprintf(msg, sizeof msg, "the controller refused START: %s (EMCY 0x%04X %s, in state %s)",
+             proto_refusal_text(proto_emcy_refusal(m->code)), m->code, proto_emcy_name(m->code),
+             proto_state_name(m->state));
+    fail(c, msg);
+}
+
 static void on_emcy(console_t *c, uint8_t node, const proto_emcy_t *m)
 {
     c->stats.emcys++;
     c->last_emcy = *m;
-    if (m->code != PROTO_EMCY_NO_ERROR)
+    if (node == PROTO_NODE_CONTROLLER && proto_emcy_refusal(m->code) != 0) {
+        on_refusal(c, m);
+    } else if (m->code != PROTO_EMCY_NO_ERROR) {
         c->fault_code = m->code;
+        c->fault_emcy = *m;
+    }
     if (c->events.emcy)
         c->events.emcy(c->events.ctx, node, m);
 }

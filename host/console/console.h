@@ -3,7 +3,8 @@
  * It is what a testing machine's PC software does, over CAN only: wait for the
  * controller's heartbeat, download every controller parameter by expedited SDO
  * (a refusal stops the run with the abort code), send START once STATUS says
- * the controller sees the plant (PEER_OK), follow STATUS,
+ * the controller sees the plant (PEER_OK; a refused START stops the run with
+ * the reason the controller's EMCY gives), follow STATUS,
  * turn telemetry pairs into samples, collect the RESULT set and the EMCYs, and
  * count what it lost (telemetry sequence gaps, malformed frames). It never
  * blocks: console_process() drains the port and returns, so the same node runs
@@ -49,6 +50,7 @@ typedef struct {
     uint32_t motion_lost;    /* TELEM_FORCE without its TELEM_MOTION */
     uint32_t samples;
     uint32_t emcys;
+    uint32_t refusals;       /* EMCYs of refused commands (any node's commands) */
 } console_stats_t;
 
 typedef struct {
@@ -78,9 +80,11 @@ typedef struct {
     bool have_result[PROTO_RES_COUNT];
     uint8_t result_total;
     bool results_complete;
-    /* faults */
-    uint16_t fault_code;
-    proto_emcy_t last_emcy;
+    /* faults, and commands the controller refused (its EMCY PROTO_EMCY_REFUSED) */
+    uint16_t fault_code;     /* the last fault's EMCY code; a refusal is none */
+    proto_emcy_t fault_emcy; /* that fault's EMCY */
+    proto_emcy_t last_emcy;  /* the last EMCY of all */
+    proto_emcy_t last_refusal;
     console_stats_t stats;
     char error[256];
 } console_t;

@@ -144,7 +144,12 @@ void results_write_report(FILE *fp, const console_t *c, const settings_t *s, con
             c->stats.emcys);
     if (c->fault_code)
         fprintf(fp, "last fault: %s (EMCY 0x%04X, value %d)\n", proto_emcy_name(c->fault_code), c->fault_code,
-                (int)c->last_emcy.value);
+                (int)c->fault_emcy.value);
+    if (c->stats.refusals)
+        fprintf(fp, "commands refused: %u, the last %s: %s (EMCY 0x%04X %s)\n", c->stats.refusals,
+                proto_cmd_name((uint8_t)c->last_refusal.value),
+                proto_refusal_text(proto_emcy_refusal(c->last_refusal.code)), c->last_refusal.code,
+                proto_emcy_name(c->last_refusal.code));
     if (notes && notes[0])
         fprintf(fp, "\n%s", notes);
 }

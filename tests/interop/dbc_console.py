@@ -100,7 +100,8 @@ def main() -> int:
         return 2
     by_id, by_name, values = parse_dbc(sys.argv[1])
     expected_peak = float(sys.argv[3]) if len(sys.argv) == 4 else None
-    status, cmd = by_name["STATUS"], by_name["HOST_CMD"]
+    status, cmd, emcy = by_name["STATUS"], by_name["HOST_CMD"], by_name["EMCY_Controller"]
+    emcy_name = values[(emcy.id, "ErrorCode")]
     force_msg, motion_msg, result_msg = by_name["TELEM_FORCE"], by_name["TELEM_MOTION"], by_name["RESULT"]
     state_name = values[(status.id, "State")]
     start = value_of(values, cmd, "Command", "start")
@@ -155,6 +156,12 @@ def main() -> int:
                     break
                 if state == "fault":
                     print(f"dbc_console: controller in fault: {sig}", file=sys.stderr)
+                    break
+            elif msg is emcy and started_at is not None and not left_idle:
+                # a refused command is an EMCY whose ErrorCode the DBC names refused_*
+                name = emcy_name.get(int(sig["ErrorCode"]), "?")
+                if name.startswith("refused_") and int(sig["FaultValue"]) == start:
+                    print(f"dbc_console: START refused: {name}", file=sys.stderr)
                     break
             elif msg is force_msg and left_idle:
                 seq = int(sig["TelemetrySeq"])

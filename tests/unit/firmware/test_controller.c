@@ -167,6 +167,89 @@ static void test_status_in_the_tick_of_a_change_and_tx_failures(void **state)
     assert_true(fw_run_until_state(PROTO_STATE_IDLE, 300)); /* the tare ends by itself */
 }
 
+/* The last EMCY the controller sent. */
+static proto_emcy_t last_emcy(void)
+{
+    uint32_t n = hal_mock_tx_count(EMCY_ID, NULL);
+    assert_true(n > 0);
+    proto_emcy_t m;
+    assert_int_equal(proto_decode_emcy(hal_mock_tx_nth(EMCY_ID, n - 1), PROTO_NODE_CONTROLLER, &m), PROTO_OK);
+    return m;
+}
+
+/* One refused command: exactly one EMCY, PROTO_EMCY_REFUSED(why), the command
+ * in its value, the state it stayed in, the error register as it stands. */
+static void expect_refusal_emcy(uint8_t cmd, int32_t arg, uint8_t why, uint8_t errreg)
+{
+    uint8_t before = ctl_view()->state;
+    uint32_t refused = ctl_view()->commands_refused;
+    hal_mock_tx_clear();
+    fw_send_cmd(cmd, arg);
+    fw_step();
+    assert_int_equal(ctl_view()->state, before);
+    assert_int_equal(ctl_view()->commands_refused, refused + 1);
+    assert_int_equal(ctl_view()->last_refusal, why);
+    assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 1);
+    proto_emcy_t m = last_emcy();
+    assert_int_equal(m.code, PROTO_EMCY_REFUSED(why));
+    assert_int_equal(proto_emcy_refusal(m.code), why);
+    assert_int_equal(m.value, cmd);
+    assert_int_equal(m.state, before);
+    assert_int_equal(m.error_register, errreg);
+}
+
+/* A START with no plant on the bus used to leave STATUS idle, flags 0, and
+ * nothing else: every refused command now says why on the bus. */
+static void test_a_refused_command_says_why(void **state)
+{
+    (void)state;
+    fw_boot();
+    fw_plant.sensor_on = false; /* no plant: no samples, no heartbeat */
+    fw_plant.heartbeat_on = false;
+    fw_plant.silence = UINT32_MAX;
+    fw_feed.fresh = false;
+    fw_steps(20);
+    assert_int_equal(ctl_view()->state, PROTO_STATE_IDLE);
+    assert_false(ctl_view()->flags & PROTO_FLAG_PEER_OK);
+    expect_refusal_emcy(PROTO_CMD_START, 0, PROTO_REFUSED_NO_PLANT, 0);
+    expect_refusal_emcy(PROTO_CMD_TARE, 0, PROTO_REFUSED_NO_PLANT, 0);
+    expect_refusal_emcy(PROTO_CMD_JOG, 1000, PROTO_REFUSED_NO_PLANT, 0);
+    expect_refusal_emcy(PROTO_CMD_RESULTS, 0, PROTO_REFUSED_NO_RESULTS, 0);
+    expect_refusal_emcy(PROTO_CMD_RETURN, 0, PROTO_REFUSED_STATE, 0); /* no start position */
+    expect_refusal_emcy(PROTO_CMD_CLEAR_FAULT, 0, PROTO_REFUSED_STATE, 0);
+
+    /* with the plant: a jog too fast, then a fault whose cause is present */
+    fw_boot();
+    fw_steps(5);
+    expect_refusal_emcy(PROTO_CMD_JOG, 2000000000, PROTO_REFUSED_VALUE, 0);
+    fw_plant.inputs = HAL_IN_ESTOP;
+    fw_steps(3);
+    assert_int_equal(ctl_view()->state, PROTO_STATE_FAULT);
+    proto_emcy_t fault = last_emcy();
+    assert_int_equal(fault.code, PROTO_EMCY_ESTOP);
+    expect_refusal_emcy(PROTO_CMD_CLEAR_FAULT, 0, PROTO_REFUSED_FAULT_PRESENT, fault.error_register);
+    expect_refusal_emcy(PROTO_CMD_START, 0, PROTO_REFUSED_STATE, fault.error_register);
+
+    /* pre-operational: PDOs are not processed, and the controller says so */
+    fw_boot();
+    fw_steps(5);
+    fw_send_nmt(PROTO_NMT_PREOPERATIONAL, PROTO_NODE_CONTROLLER);
+    fw_step();
+    expect_refusal_emcy(PROTO_CMD_START, 0, PROTO_REFUSED_NOT_OPERATIONAL, 0);
+    /* stopped: no EMCY at all (CiA 301); the heartbeat's state is the answer */
+    fw_send_nmt(PROTO_NMT_STOP, PROTO_NODE_CONTROLLER);
+    fw_step();
+    hal_mock_tx_clear();
+    fw_send_cmd(PROTO_CMD_START, 0);
+    fw_steps(200);
+    assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 0);
+    proto_heartbeat_t hb;
+    const struct can_frame *f = hal_mock_tx_nth(PROTO_ID_HEARTBEAT(PROTO_NODE_CONTROLLER), 0);
+    assert_non_null(f);
+    assert_int_equal(proto_decode_heartbeat(f, PROTO_NODE_CONTROLLER, &hb), PROTO_OK);
+    assert_int_equal(hb.state, PROTO_HB_STOPPED);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -175,6 +258,7 @@ int main(void)
         cmocka_unit_test(test_rx_is_bounded_per_tick),
         cmocka_unit_test(test_one_drive_write_per_tick_and_the_view),
         cmocka_unit_test(test_status_in_the_tick_of_a_change_and_tx_failures),
+        cmocka_unit_test(test_a_refused_command_says_why),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

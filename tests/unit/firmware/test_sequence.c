@@ -55,14 +55,14 @@ static void test_commands_that_do_not_fit_are_refused_whole(void **state)
     expect_refused(&s, PROTO_CMD_CLEAR_FAULT, 0, &in, SEQ_REFUSED_STATE);
     expect_refused(&s, PROTO_CMD_JOG, 16666667, &in, SEQ_REFUSED_VALUE);
     in.peer_ok = false;
-    expect_refused(&s, PROTO_CMD_START, 0, &in, SEQ_REFUSED_NOT_READY);
-    expect_refused(&s, PROTO_CMD_TARE, 0, &in, SEQ_REFUSED_NOT_READY);
+    expect_refused(&s, PROTO_CMD_START, 0, &in, SEQ_REFUSED_NO_PLANT);
+    expect_refused(&s, PROTO_CMD_TARE, 0, &in, SEQ_REFUSED_NO_PLANT);
     in = ready();
     in.ready = false; /* unusable calibration */
-    expect_refused(&s, PROTO_CMD_START, 0, &in, SEQ_REFUSED_NOT_READY);
+    expect_refused(&s, PROTO_CMD_START, 0, &in, SEQ_REFUSED_CALIBRATION);
     in = ready();
     in.can_move = false; /* NMT not operational */
-    expect_refused(&s, PROTO_CMD_JOG, 1000, &in, SEQ_REFUSED_NOT_READY);
+    expect_refused(&s, PROTO_CMD_JOG, 1000, &in, SEQ_REFUSED_NOT_OPERATIONAL);
     in = ready();
     in.limits = SAFETY_LIMIT_UPPER;
     expect_refused(&s, PROTO_CMD_START, 0, &in, SEQ_REFUSED_LIMIT);

@@ -487,6 +487,48 @@ static void test_sdo_parameters_in_the_dbc(void **state)
     assert_string_equal(cs[PROTO_SDO_CCS_UPLOAD], "upload");
 }
 
+/* EMCY codes: the DBC names every code the codec names, with the codec's
+ * name, the refusals of commands included (one code per reason); STATUS's
+ * FaultCode names every code but the refusals, which are never a fault. */
+static void test_emcy_codes_and_refusals_named(void **state)
+{
+    (void)state;
+    static char names[65536][32];
+    memset(names, 0, sizeof names);
+    int pairs = dbc_values_wide(PROTO_ID_EMCY(PROTO_NODE_CONTROLLER), "ErrorCode", 0, names, 65536);
+    int known = 0, refusals = 0;
+    for (uint32_t code = 0; code <= 0xFFFF; code++) {
+        const char *name = proto_emcy_name((uint16_t)code);
+        if (strcmp(name, "unknown") == 0) {
+            if (names[code][0] != '\0')
+                fail_msg("DBC names EMCY 0x%04X '%s', the codec does not", code, names[code]);
+            continue;
+        }
+        known++;
+        if (strcmp(names[code], name) != 0)
+            fail_msg("EMCY 0x%04X: DBC '%s', codec '%s'", code, names[code], name);
+        refusals += proto_emcy_refusal((uint16_t)code) != 0;
+    }
+    assert_int_equal(pairs, known);
+    assert_int_equal(refusals, PROTO_REFUSED_COUNT - 1);
+    for (int r = 1; r < PROTO_REFUSED_COUNT; r++)
+        assert_true(strncmp(names[PROTO_EMCY_REFUSED(r)], "refused_", 8) == 0);
+    /* the command a refusal names in its value: HOST_CMD's names */
+    char cmds[16][32];
+    memset(cmds, 0, sizeof cmds);
+    assert_int_equal(dbc_values(PROTO_ID_HOST_CMD, "Command", cmds, 16), PROTO_CMD_CLEAR_FAULT);
+    for (int c = PROTO_CMD_START; c <= PROTO_CMD_CLEAR_FAULT; c++)
+        assert_string_equal(cmds[c], proto_cmd_name((uint8_t)c));
+    memset(names, 0, sizeof names);
+    pairs = dbc_values_wide(PROTO_ID_STATUS, "FaultCode", 0, names, 65536);
+    assert_int_equal(pairs, known - refusals);
+    for (uint32_t code = 0; code <= 0xFFFF; code++)
+        if (names[code][0] != '\0') {
+            assert_string_equal(names[code], proto_emcy_name((uint16_t)code));
+            assert_int_equal(proto_emcy_refusal((uint16_t)code), 0);
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -495,6 +537,7 @@ int main(void)
         cmocka_unit_test(test_codec_to_dbc),
         cmocka_unit_test(test_dbc_to_codec),
         cmocka_unit_test(test_sdo_parameters_in_the_dbc),
+        cmocka_unit_test(test_emcy_codes_and_refusals_named),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
