@@ -9,6 +9,8 @@ enum {
     CLI_EXIT_TEST_FAILED = 1, /* the test ran but did not complete */
     CLI_EXIT_USAGE = 2,       /* bad option, key or value; nothing written */
     CLI_EXIT_IO = 3,          /* an output could not be written */
+    CLI_EXIT_SIGNAL = 128,    /* + the signal: stopped by SIGINT (130), SIGTERM (143), SIGHUP (129);
+                                 the drive stopped, the files written whole and marked interrupted */
 };
 
 int cli_run(int argc, char **argv);

@@ -51,23 +51,6 @@
  * 300 ms heartbeat timeout. The lockstep run keeps the table's 5 ms. */
 #define NODES_SENSOR_TIMEOUT_MS 100
 
-static volatile sig_atomic_t stop_requested;
-
-static void on_stop_signal(int sig)
-{
-    (void)sig;
-    stop_requested = 1;
-}
-
-static void catch_stop_signals(void)
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_stop_signal; /* no SA_RESTART: a blocking wait returns */
-    sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGINT, &sa, NULL);
-}
-
 /* Open --bus, or say why not (the edge: codes become messages here). */
 static int open_bus(const char *cmd, can_link_t *link, const char *name)
 {
@@ -283,7 +266,7 @@ int cli_firmware(int argc, char **argv)
     fp.port.backend = &fp;
     fp.port.name = link.port->name;
     paced_hist_init(&fp.sensor_latency);
-    catch_stop_signals();
+    cli_catch_stop_signals();
 
     paced_rt_t rt = { 0 };
     if (realtime)
@@ -299,7 +282,7 @@ int cli_firmware(int argc, char **argv)
     int64_t end_ns = duration_s > 0 ? paced_now_ns() + (int64_t)(duration_s * 1e9) : INT64_MAX;
     can_bus_state_t bus_state = CAN_BUS_ACTIVE;
     uint64_t ticks = 0;
-    while (!stop_requested && clk.ticks < max_ticks && (!stepped || paced_now_ns() < end_ns)) {
+    while (!cli_stop_signal() && clk.ticks < max_ticks && (!stepped || paced_now_ns() < end_ns)) {
         if (!stepped)
             paced_wait(&clk);
         ticks++;
@@ -596,10 +579,10 @@ int cli_plant(int argc, char **argv)
     static plant_node_t node;
     plant_init(&plant, &plant_cfg, specimen);
     plant_node_init(&node, &pp.port, &plant, &node_cfg);
-    catch_stop_signals();
+    cli_catch_stop_signals();
 
     int64_t last_sync_ns = 0;
-    while (!stop_requested) {
+    while (!cli_stop_signal()) {
         can_wait(link.port, 100000U);
         if (plant_node_process(&node) > 0)
             last_sync_ns = paced_now_ns();
@@ -799,14 +782,19 @@ int cli_console(int argc, char **argv)
     /* A plant process may start after this one: wait for it as long as for
      * a silent bus (syncs are the controller's milliseconds). */
     console_set_plant_wait(&c, (uint32_t)(wait_s * 1e3));
-    catch_stop_signals();
+    cli_catch_stop_signals();
 
     int64_t last_frame_ns = paced_now_ns();
     const char *gave_up = NULL;
     while (!console_finished(&c)) {
-        if (stop_requested) {
-            console_stop(&c); /* the operator's stop: the crosshead stops */
-            gave_up = "stopped by a signal";
+        if (cli_stop_signal()) {
+            /* The operator's stop: the crosshead first, then 0.2 s of the
+             * bus on record (the stop itself), then whole files. */
+            console_abort(&c, "interrupted by a signal: crosshead stopped, the data up to here kept");
+            for (int64_t until = paced_now_ns() + 200000000; paced_now_ns() < until;) {
+                can_wait(link.port, 20000U);
+                console_process(&c);
+            }
             break;
         }
         can_wait(link.port, 50000U);
@@ -841,7 +829,7 @@ int cli_console(int argc, char **argv)
     if (rc == CLI_EXIT_OK && c.phase != CONSOLE_DONE) {
         fprintf(stderr, "tensile console: test not completed: %s\n",
                 gave_up ? gave_up : c.phase == CONSOLE_FAILED ? c.error : "unknown");
-        rc = CLI_EXIT_TEST_FAILED;
+        rc = cli_stop_signal() ? CLI_EXIT_SIGNAL + cli_stop_signal() : CLI_EXIT_TEST_FAILED;
     }
     can_close(&link);
     return rc;

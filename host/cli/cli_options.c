@@ -1,6 +1,7 @@
 /* cli_options.c - the options every test-running subcommand shares (see cli_options.h). */
 #include "cli_options.h"
 #include <errno.h>  /* errno */
+#include <signal.h> /* sigaction */
 #include <stdio.h>  /* fprintf */
 #include <stdlib.h> /* strtod, strtoull */
 #include <string.h> /* strlen, strcpy */
@@ -16,6 +17,28 @@ bool cli_parse_number(const char *cmd, const char *opt, const char *text, double
     }
     *out = v;
     return true;
+}
+
+static volatile sig_atomic_t stop_signal;
+
+static void on_stop_signal(int sig)
+{
+    stop_signal = sig;
+}
+
+void cli_catch_stop_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop_signal; /* no SA_RESTART: a blocking wait returns */
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+}
+
+int cli_stop_signal(void)
+{
+    return stop_signal;
 }
 
 bool cli_out_dir(const char *cmd, const char *text, const char **out)

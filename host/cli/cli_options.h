@@ -19,6 +19,12 @@ int cli_test_option(const char *cmd, int opt, const char *arg, run_config_t *cfg
 
 /* The number in text for option opt of command cmd, within [lo, hi]; false
  * with the message printed. Every command's numeric options go through here. */
+/* SIGINT, SIGTERM and SIGHUP set a flag instead of ending the process, so
+ * that a node stops its drive and writes whole files before it leaves (a lab
+ * stops a test with Ctrl-C). cli_stop_signal() is the signal seen, 0 if none. */
+void cli_catch_stop_signals(void);
+int cli_stop_signal(void);
+
 /* --out DIR: a directory name (not empty); false with the message printed. */
 bool cli_out_dir(const char *cmd, const char *text, const char **out);
 bool cli_parse_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out);

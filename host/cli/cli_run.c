@@ -1,5 +1,6 @@
 /* cli_run.c - `tensile run`: a complete virtual test, its curve, results and CAN log. */
 #include <errno.h>                          /* errno */
+#include <signal.h>                         /* SIGINT, SIGTERM, SIGHUP */
 #include <fcntl.h>                          /* open */
 #include <getopt.h>                         /* getopt_long */
 #include <stdio.h>                          /* fprintf, rename */
@@ -43,6 +44,10 @@ static void usage(FILE *out)
             "written), 3 an output file could not be written\n",
             specimen_default_name);
 }
+
+/* Ticks recorded after an operator's stop: the crosshead at rest and the drive
+ * off are in curve.csv and can.log, not only in the plant's memory. */
+#define STOP_RECORD_TICKS 200
 
 typedef struct {
     run_t *run;
@@ -227,9 +232,21 @@ int cli_run(int argc, char **argv)
             fprintf(stderr, "tensile run: no VTK snapshots: %s\n", err);
     }
     can_mem_set_tap(&run.bus, log_frame, &out);
+    cli_catch_stop_signals();
 
     const double wall0_s = wall_now_s();
-    while (run_tick(&run)) {
+    while (run_tick(&run) && !cli_stop_signal()) {
+    }
+    const int sig = cli_stop_signal();
+    if (sig != 0) {
+        /* Stopped by the operator: the drive first, then the stop itself on
+         * record (what the crosshead did until it rested), then whole files. */
+        char why[96];
+        snprintf(why, sizeof why, "interrupted by %s: crosshead stopped, the data up to here kept",
+                 sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "a signal");
+        console_abort(&run.console, why);
+        for (int k = 0; k < STOP_RECORD_TICKS; k++)
+            (void)run_tick(&run);
     }
     const double wall_s = wall_now_s() - wall0_s;
 
@@ -251,7 +268,7 @@ int cli_run(int argc, char **argv)
     if (rc == CLI_EXIT_OK && c->phase != CONSOLE_DONE) {
         fprintf(stderr, "tensile run: test not completed: %s\n",
                 c->phase == CONSOLE_FAILED ? c->error : "machine time ran out (--max-time)");
-        rc = CLI_EXIT_TEST_FAILED;
+        rc = sig != 0 ? CLI_EXIT_SIGNAL + sig : CLI_EXIT_TEST_FAILED;
     }
     run_close(&run);
     return rc;

@@ -58,6 +58,13 @@ void console_stop(console_t *c)
     send_cmd(c, PROTO_CMD_STOP, 0);
 }
 
+void console_abort(console_t *c, const char *why)
+{
+    console_stop(c);
+    if (!console_finished(c))
+        fail(c, why);
+}
+
 static void send_next_param(console_t *c)
 {
     struct can_frame f;

@@ -101,5 +101,9 @@ void console_set_plant_wait(console_t *c, uint32_t syncs);
 bool console_finished(const console_t *c);
 /* Ask the controller to stop the crosshead now (operator stop). */
 void console_stop(console_t *c);
+/* The operator's stop of a whole test (a signal, a closed terminal): STOP to
+ * the controller, and the test ends FAILED with why (for the report). The
+ * console goes on recording, so the stop itself is in the files. */
+void console_abort(console_t *c, const char *why);
 
 #endif /* CONSOLE_H */
