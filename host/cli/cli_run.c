@@ -45,10 +45,6 @@ static void usage(FILE *out)
             specimen_default_name);
 }
 
-/* Ticks recorded after an operator's stop: the crosshead at rest and the drive
- * off are in curve.csv and can.log, not only in the plant's memory. */
-#define STOP_RECORD_TICKS 200
-
 typedef struct {
     run_t *run;
     run_output_t files;
@@ -237,17 +233,17 @@ int cli_run(int argc, char **argv)
     const double wall0_s = wall_now_s();
     while (run_tick(&run) && !cli_stop_signal()) {
     }
+    /* A test that did not complete (a fault, the operator's signal, the
+     * time limit): the drive stopped, then the stop itself on record, then
+     * whole files. */
     const int sig = cli_stop_signal();
-    if (sig != 0) {
-        /* Stopped by the operator: the drive first, then the stop itself on
-         * record (what the crosshead did until it rested), then whole files. */
-        char why[96];
+    char why[96];
+    if (sig != 0)
         snprintf(why, sizeof why, "interrupted by %s: crosshead stopped, the data up to here kept",
                  sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "a signal");
-        console_abort(&run.console, why);
-        for (int k = 0; k < STOP_RECORD_TICKS; k++)
-            (void)run_tick(&run);
-    }
+    else
+        snprintf(why, sizeof why, "machine time ran out (--max-time)");
+    run_settle(&run, console_finished(&run.console) && sig == 0 ? NULL : why);
     const double wall_s = wall_now_s() - wall0_s;
 
     const console_t *c = &run.console;
@@ -266,8 +262,7 @@ int cli_run(int argc, char **argv)
     if (!quiet)
         dem_speed(run.specimen, run_time_s(&run), wall_s);
     if (rc == CLI_EXIT_OK && c->phase != CONSOLE_DONE) {
-        fprintf(stderr, "tensile run: test not completed: %s\n",
-                c->phase == CONSOLE_FAILED ? c->error : "machine time ran out (--max-time)");
+        fprintf(stderr, "tensile run: test not completed: %s\n", c->error);
         rc = sig != 0 ? CLI_EXIT_SIGNAL + sig : CLI_EXIT_TEST_FAILED;
     }
     run_close(&run);

@@ -87,6 +87,16 @@ bool run_tick(run_t *r)
     return !console_finished(&r->console) && run_time_s(r) < r->cfg.max_time_s;
 }
 
+void run_settle(run_t *r, const char *why)
+{
+    if (r->console.phase == CONSOLE_DONE)
+        return;
+    if (why != NULL)
+        console_abort(&r->console, why);
+    for (int k = 0; k < RUN_SETTLE_TICKS; k++)
+        (void)run_tick(r);
+}
+
 double run_time_s(const run_t *r)
 {
     return (double)r->ticks * 1e-3;

@@ -55,6 +55,13 @@ specimen_t *run_specimen_create(const run_config_t *cfg, char *err, size_t err_l
 int run_open(run_t *r, const run_config_t *cfg, const console_events_t *events, char *err, size_t err_len);
 /* One tick. Returns true while the test goes on. */
 bool run_tick(run_t *r);
+/* After run_tick() said the test is over: unless it completed, the crosshead
+ * is stopped (why: the operator's reason, sent as STOP and reported; NULL
+ * after a fault, where the controller has stopped it) and RUN_SETTLE_TICKS
+ * more ticks run, so that the stop and the drive's state are in the files,
+ * not only in the plant's memory. */
+#define RUN_SETTLE_TICKS 200
+void run_settle(run_t *r, const char *why);
 /* Machine time in seconds. */
 double run_time_s(const run_t *r);
 void run_close(run_t *r);

@@ -110,6 +110,11 @@ check "E-stop run exits 1" [ $rc -eq 1 ]
 check "E-stop named" grep -q "estop" "$tmp/f.err"
 check "E-stop run still leaves its curve" [ -s "$tmp/f/curve.csv" ]
 check "E-stop EMCY in the log" grep -q ' 081#02FF' "$tmp/f/can.log"
+# and what came after it is recorded too: the crosshead at rest, the drive off
+check "after the E-stop the record goes on: its last 50 rows in fault, at rest" \
+    sh -c "tail -n 50 '$tmp/f/curve.csv' | awk -F, '\$7 != \"fault\" { bad = 1 } NR == 1 { p = \$2 } \$2 != p { bad = 1 } END { exit bad || NR < 50 }'"
+check "  and the last drive commands disable the drive at zero speed" \
+    sh -c "grep ' 202#' '$tmp/f/can.log' | tail -n 20 | grep -vq ' 202#0000000000' && exit 1 || exit 0"
 
 # an output that cannot be written: exit 3
 # a replayed curve in a spreadsheet's spelling; the report says what the
