@@ -105,11 +105,15 @@ static proto_err_t check_frame(const struct can_frame *f, uint32_t id, uint8_t d
     return PROTO_OK;
 }
 
-/* Decode steps shared by every message: find, check, unpack. */
-static proto_err_t unpack_checked(const struct can_frame *f, uint32_t id, int32_t *raw)
+/* Decode steps shared by every message: find, check, unpack. The message must
+ * have the layout the decoder reads: an id computed from a node (EMCY of node
+ * 0 is SYNC's id, 0x080) or given by the caller (SDO) is another message's
+ * otherwise, with fewer signals than the decoder reads back. */
+static proto_err_t unpack_checked(const struct can_frame *f, uint32_t id, const proto_signal_t *layout,
+                                  int32_t *raw)
 {
     const proto_message_t *msg = proto_message_find(id);
-    if (msg == NULL)
+    if (msg == NULL || msg->signals != layout)
         return PROTO_E_ID;
     proto_err_t err = check_frame(f, id, msg->dlc);
     if (err != PROTO_OK)
@@ -133,7 +137,7 @@ void proto_encode_nmt(struct can_frame *f, const proto_nmt_t *m)
 proto_err_t proto_decode_nmt(const struct can_frame *f, proto_nmt_t *m)
 {
     int32_t raw[2];
-    proto_err_t err = unpack_checked(f, PROTO_ID_NMT, raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_NMT, sig_nmt, raw);
     if (err != PROTO_OK)
         return err;
     switch (raw[0]) {
@@ -157,7 +161,7 @@ void proto_encode_sync(struct can_frame *f, const proto_sync_t *m)
 proto_err_t proto_decode_sync(const struct can_frame *f, proto_sync_t *m)
 {
     int32_t raw[1];
-    proto_err_t err = unpack_checked(f, PROTO_ID_SYNC, raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_SYNC, sig_sync, raw);
     if (err != PROTO_OK)
         return err;
     if (raw[0] < 1 || raw[0] > (int32_t)PROTO_SYNC_COUNTER_MAX)
@@ -175,7 +179,7 @@ void proto_encode_heartbeat(struct can_frame *f, uint8_t node, const proto_heart
 proto_err_t proto_decode_heartbeat(const struct can_frame *f, uint8_t node, proto_heartbeat_t *m)
 {
     int32_t raw[1];
-    proto_err_t err = unpack_checked(f, PROTO_ID_HEARTBEAT(node), raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_HEARTBEAT(node), sig_heartbeat, raw);
     if (err != PROTO_OK)
         return err;
     switch (raw[0]) {
@@ -198,7 +202,7 @@ void proto_encode_emcy(struct can_frame *f, uint8_t node, const proto_emcy_t *m)
 proto_err_t proto_decode_emcy(const struct can_frame *f, uint8_t node, proto_emcy_t *m)
 {
     int32_t raw[4];
-    proto_err_t err = unpack_checked(f, PROTO_ID_EMCY(node), raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_EMCY(node), sig_emcy, raw);
     if (err != PROTO_OK)
         return err;
     m->code = (uint16_t)raw[0];
@@ -217,7 +221,7 @@ void proto_encode_status(struct can_frame *f, const proto_status_t *m)
 proto_err_t proto_decode_status(const struct can_frame *f, proto_status_t *m)
 {
     int32_t raw[4];
-    proto_err_t err = unpack_checked(f, PROTO_ID_STATUS, raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_STATUS, sig_status, raw);
     if (err != PROTO_OK)
         return err;
     if (raw[0] > PROTO_STATE_FAULT)
@@ -238,7 +242,7 @@ void proto_encode_telem_force(struct can_frame *f, const proto_telem_force_t *m)
 proto_err_t proto_decode_telem_force(const struct can_frame *f, proto_telem_force_t *m)
 {
     int32_t raw[4];
-    proto_err_t err = unpack_checked(f, PROTO_ID_TELEM_FORCE, raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_TELEM_FORCE, sig_telem_force, raw);
     if (err != PROTO_OK)
         return err;
     if (raw[3] > PROTO_STATE_FAULT)
@@ -259,7 +263,7 @@ void proto_encode_telem_motion(struct can_frame *f, const proto_telem_motion_t *
 proto_err_t proto_decode_telem_motion(const struct can_frame *f, proto_telem_motion_t *m)
 {
     int32_t raw[2];
-    proto_err_t err = unpack_checked(f, PROTO_ID_TELEM_MOTION, raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_TELEM_MOTION, sig_telem_motion, raw);
     if (err != PROTO_OK)
         return err;
     m->position_nm = raw[0];
@@ -283,7 +287,7 @@ void proto_encode_result(struct can_frame *f, const proto_result_t *m)
 proto_err_t proto_decode_result(const struct can_frame *f, proto_result_t *m)
 {
     int32_t raw[N_(sig_result)];
-    proto_err_t err = unpack_checked(f, PROTO_ID_RESULT, raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_RESULT, sig_result, raw);
     if (err != PROTO_OK)
         return err;
     if (raw[0] >= PROTO_RES_COUNT || raw[1] >= PROTO_METHOD_COUNT)
@@ -306,7 +310,7 @@ void proto_encode_sensor(struct can_frame *f, const proto_sensor_t *m)
 proto_err_t proto_decode_sensor(const struct can_frame *f, proto_sensor_t *m)
 {
     int32_t raw[4];
-    proto_err_t err = unpack_checked(f, PROTO_ID_SENSOR, raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_SENSOR, sig_sensor, raw);
     if (err != PROTO_OK)
         return err;
     m->encoder_counts = raw[0];
@@ -325,7 +329,7 @@ void proto_encode_host_cmd(struct can_frame *f, const proto_host_cmd_t *m)
 proto_err_t proto_decode_host_cmd(const struct can_frame *f, proto_host_cmd_t *m)
 {
     int32_t raw[2];
-    proto_err_t err = unpack_checked(f, PROTO_ID_HOST_CMD, raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_HOST_CMD, sig_host_cmd, raw);
     if (err != PROTO_OK)
         return err;
     if (raw[0] < PROTO_CMD_START || raw[0] > PROTO_CMD_CLEAR_FAULT)
@@ -344,7 +348,7 @@ void proto_encode_drive_cmd(struct can_frame *f, const proto_drive_cmd_t *m)
 proto_err_t proto_decode_drive_cmd(const struct can_frame *f, proto_drive_cmd_t *m)
 {
     int32_t raw[3];
-    proto_err_t err = unpack_checked(f, PROTO_ID_DRIVE_CMD, raw);
+    proto_err_t err = unpack_checked(f, PROTO_ID_DRIVE_CMD, sig_drive_cmd, raw);
     if (err != PROTO_OK)
         return err;
     m->velocity_nm_per_s = raw[0];
@@ -362,7 +366,7 @@ void proto_encode_sdo(struct can_frame *f, uint32_t cob_id, const proto_sdo_t *m
 proto_err_t proto_decode_sdo(const struct can_frame *f, uint32_t cob_id, proto_sdo_t *m)
 {
     int32_t raw[4];
-    proto_err_t err = unpack_checked(f, cob_id, raw);
+    proto_err_t err = unpack_checked(f, cob_id, sig_sdo, raw);
     if (err != PROTO_OK)
         return err;
     m->command = (uint8_t)raw[0];

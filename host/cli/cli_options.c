@@ -3,6 +3,7 @@
 #include <errno.h>  /* errno */
 #include <signal.h> /* sigaction */
 #include <stdio.h>  /* fprintf */
+#include <stdint.h> /* UINT64_MAX */
 #include <stdlib.h> /* strtod, strtoull */
 #include <string.h> /* strlen, strcpy */
 
@@ -56,10 +57,13 @@ int cli_test_option(const char *cmd, int opt, const char *arg, run_config_t *cfg
     char err[512], *end;
     switch (opt) {
     case CLI_OPT_SEED:
+        /* Decimal digits only: strtoull alone takes " -1" (as 2^64 - 1), "010"
+         * (as 8) and "0x10". */
         errno = 0;
-        cfg->seed = strtoull(arg, &end, 0);
-        if (*arg == '\0' || *arg == '-' || *end != '\0' || errno) {
-            fprintf(stderr, "tensile %s: --seed wants a non-negative integer, got '%s'\n", cmd, arg);
+        cfg->seed = strtoull(arg, &end, 10);
+        if (strspn(arg, "0123456789") != strlen(arg) || *arg == '\0' || *end != '\0' || errno) {
+            fprintf(stderr, "tensile %s: --seed wants a decimal integer from 0 to %llu, got '%s'\n", cmd,
+                    (unsigned long long)UINT64_MAX, arg);
             return -1;
         }
         return 1;

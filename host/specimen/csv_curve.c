@@ -162,11 +162,13 @@ static void on_row(int terminator, void *ctx)
     }
     csv_curve_t *c = r->curve;
     double u = r->elong_mm * 1e-3;
-    if (c->count > 0 && !(u > c->elongation_m[c->count - 1])) {
+    /* Rising by 1 pm at least: a step of a subnormal width makes the slope
+     * infinite, and the plant's force NaN. */
+    if (c->count > 0 && !(u - c->elongation_m[c->count - 1] >= CSV_CURVE_MIN_STEP_M)) {
         r->column = r->col_elong;
         char msg[96];
-        snprintf(msg, sizeof msg, "elongation %g mm does not rise (previous %g mm)", r->elong_mm,
-                 c->elongation_m[c->count - 1] * 1e3);
+        snprintf(msg, sizeof msg, "elongation %g mm does not rise by 1 pm at least (previous %g mm)",
+                 r->elong_mm, c->elongation_m[c->count - 1] * 1e3);
         failf(r, msg, NULL);
         return;
     }

@@ -18,6 +18,7 @@
 #define CSV_CURVE_MAX_LINE 4096
 #define CSV_CURVE_MAX_BYTES (64 << 20)
 #define CSV_CURVE_MAX_ROWS 1000000
+#define CSV_CURVE_MIN_STEP_M 1e-12 /* the elongation rises by this at least */
 
 typedef struct {
     double *elongation_m; /* rising */

@@ -43,13 +43,17 @@ expect_exit 2 "thickness_mm: 0 mm is outside" run --set thickness_mm=0
 expect_exit 2 "not a number" run --set speed_mm_per_min=fast
 expect_exit 2 "expected KEY=VALUE" run --set speed_mm_per_min
 expect_exit 2 "more decimals" run --set speed_mm_per_min=5.0001
-expect_exit 2 "non-negative integer" run --seed -3
+expect_exit 2 "seed wants a decimal integer" run --seed -3
 expect_exit 2 "neck width .* must be less than the end width" run --set neck_width_mm=20
 expect_exit 2 "unknown specimen" run --specimen rubber
 expect_exit 2 "preset" run --specimen dem:nosuch
 expect_exit 2 "unexpected argument" run extra
 expect_exit 2 "max-time" run --max-time 0
 expect_exit 2 "out wants a directory name" run --out ""
+expect_exit 2 "seed wants a decimal integer" run --seed " -1"
+expect_exit 2 "seed wants a decimal integer" run --seed 0x10
+expect_exit 2 "seed wants a decimal integer" run --seed "= 5"
+expect_exit 2 "seed wants a decimal integer" run --seed 18446744073709551616
 expect_exit 2 "is a directory, not a curve" run --specimen csv:/tmp
 expect_exit 2 "longer than 4096 bytes" run --specimen csv:/dev/zero
 

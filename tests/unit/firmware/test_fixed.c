@@ -87,7 +87,7 @@ static void test_div_round_matches_double_reference(void **state)
     for (int i = 0; i < 200000; i++) {
         /* |num| < 2^40, 1 <= |den| < 2^20: num/den is correctly rounded in double
          * and any non-half fraction is >= 2^-20 from a half, so round() is exact. */
-        int64_t num = ((int64_t)rnd32() << 8) ^ (rnd32() & 0xFF);
+        int64_t num = (int64_t)rnd32() * 256 ^ (rnd32() & 0xFF); /* * 256: a negative value may not be shifted */
         int64_t den = (rnd32() >> 12);
         if (den == 0)
             den = 1;

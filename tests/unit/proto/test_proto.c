@@ -169,6 +169,26 @@ static void test_bad_frames(void **state)
 }
 
 /* Bytes past the dlc never leak into an encoded frame. */
+/* A decoder reads only the message it was written for: ids made from a node
+ * number or given by the caller can name another message (EMCY of node 0 is
+ * SYNC's 0x080), which decoded as OK with fields never written. */
+static void test_decoders_take_only_their_own_message(void **state)
+{
+    (void)state;
+    struct can_frame f;
+    proto_encode_sync(&f, &(proto_sync_t){ 7 });
+    proto_emcy_t e = { 0 };
+    assert_int_equal(proto_decode_emcy(&f, 0, &e), PROTO_E_ID);
+    proto_encode_status(&f, &(proto_status_t){ PROTO_STATE_PULL, 0x13, 0, 1234 });
+    proto_sdo_t sdo;
+    assert_int_equal(proto_decode_sdo(&f, PROTO_ID_STATUS, &sdo), PROTO_E_ID);
+    proto_emcy_t ok;
+    proto_encode_emcy(&f, PROTO_NODE_PLANT, &(proto_emcy_t){ PROTO_EMCY_ESTOP, 0x81, 4, -5 });
+    assert_int_equal(proto_decode_emcy(&f, PROTO_NODE_PLANT, &ok), PROTO_OK);
+    assert_int_equal(ok.code, PROTO_EMCY_ESTOP);
+    assert_int_equal(ok.value, -5);
+}
+
 static void test_encode_clears_frame(void **state)
 {
     (void)state;
@@ -206,6 +226,7 @@ int main(void)
         cmocka_unit_test(test_round_trips), cmocka_unit_test(test_known_bytes),
         cmocka_unit_test(test_bad_frames), cmocka_unit_test(test_encode_clears_frame),
         cmocka_unit_test(test_names),
+        cmocka_unit_test(test_decoders_take_only_their_own_message),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -123,6 +123,8 @@ static void test_input_is_bounded_and_named(void **state)
     assert_int_equal(csv_curve_load(&c, "/tmp", err, sizeof err), -1);
     if (!strstr(err, "is a directory"))
         fail_msg("/tmp: %s", err);
+    /* a step of no width to speak of (the plant's force became NaN) */
+    expect_error("elongation_mm,force_n\n0,0\n1e-320,1\n", "does not rise by 1 pm at least");
     /* a NUL inside a field is not part of a number */
     static const char nul[] = "elongation_mm,force_n\n0,0\n0.1,1\0002\n";
     strcpy(path, "/tmp/test_csv_XXXXXX");
