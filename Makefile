@@ -8,18 +8,30 @@ WARN    := -Wall -Wextra -Werror
 # tools/check_layers.sh reads it there (docs/architecture.md).
 CSTD    := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -I.
 OPT     ?= -O2 -g
+OPT_DEM ?= -O3 -g
 DEPS    := -MMD -MP
-CFLAGS_HOST := $(CSTD) $(WARN) $(OPT) $(DEPS)
+# make SAN=1 (test, bench, ...): everything built with AddressSanitizer and
+# UndefinedBehaviorSanitizer, a finding ends the program (.ci/run runs the
+# tests so too). The objects know the flags they were built with
+# ($(BUILD)/flags.stamp), so switching rebuilds.
+ifeq ($(SAN),1)
+SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+OPT      := -O1 -g
+OPT_DEM  := -O1 -g
+endif
+LDFLAGS ?=
+LDFLAGS += $(SANFLAGS)
+CFLAGS_HOST := $(CSTD) $(WARN) $(OPT) $(SANFLAGS) $(DEPS)
 # Firmware: integer registers only, so any float or double is a compile error
 # (gcc: "SSE register return with SSE disabled"); see tools/check_firmware.sh.
-CFLAGS_FW   := $(CSTD) $(WARN) $(OPT) $(DEPS) -mgeneral-regs-only
+CFLAGS_FW   := $(CSTD) $(WARN) $(OPT) $(SANFLAGS) $(DEPS) -mgeneral-regs-only
 # The DEM core is the hot loop of a live test. Its vector paths must give the
 # scalar reference's bits: no fused multiply-adds (gcc contracts a * b + c
 # where it may, clang within an expression), and sqrt without errno so that
 # it vectorises; -Wno-psabi: the vector helpers are inlined, no ABI crosses
 # them. Its step runs on OpenMP threads (docs/dem.md).
 OPENMP      ?= -fopenmp
-CFLAGS_DEM  := $(CSTD) $(WARN) -O3 -g -ffp-contract=off -fno-math-errno -Wno-psabi $(OPENMP) $(DEPS)
+CFLAGS_DEM  := $(CSTD) $(WARN) $(OPT_DEM) -ffp-contract=off -fno-math-errno -Wno-psabi $(OPENMP) $(SANFLAGS) $(DEPS)
 LDLIBS_HOST := -lcsv -lmsgpackc -lm $(OPENMP)
 
 # proto/proto.c (the codec) is in the firmware image and built as firmware;
@@ -57,19 +69,27 @@ HOST_TESTS := $(patsubst %.c,$(BUILD)/%,$(filter-out tests/unit/firmware/% tests
 INT_TESTS  := $(patsubst %.c,$(BUILD)/%,$(sort $(wildcard tests/integration/test_*.c)))
 BENCH_BIN  := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 
-.PHONY: all test bench check-firmware clean deps run
+.PHONY: all test bench check-firmware clean deps run FORCE
 all: $(BUILD)/tensile $(BUILD)/layers.ok
 
-$(BUILD)/firmware/%.o: firmware/%.c
+# The flags every object was built with: rewritten (and so newer than every
+# object) only when they change, which rebuilds everything.
+FLAGS_NOW := $(CC) | $(CFLAGS_HOST) | $(CFLAGS_FW) | $(CFLAGS_DEM) | $(LDFLAGS)
+$(BUILD)/flags.stamp: FORCE
+	@mkdir -p $(@D)
+	@echo '$(FLAGS_NOW)' | cmp -s - $@ || echo '$(FLAGS_NOW)' >$@
+FORCE:
+
+$(BUILD)/firmware/%.o: firmware/%.c $(BUILD)/flags.stamp
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_FW) -c $< -o $@
-$(PROTO_OBJ): $(BUILD)/%.o: %.c
+$(PROTO_OBJ): $(BUILD)/%.o: %.c $(BUILD)/flags.stamp
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_FW) -c $< -o $@
-$(BUILD)/dem_core/%.o: dem_core/%.c
+$(BUILD)/dem_core/%.o: dem_core/%.c $(BUILD)/flags.stamp
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_DEM) -c $< -o $@
-$(BUILD)/%.o: %.c
+$(BUILD)/%.o: %.c $(BUILD)/flags.stamp
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -c $< -o $@
 
@@ -85,23 +105,23 @@ $(BUILD)/layers.ok: tools/check_layers.sh $(LIB_OBJ) $(PROTO_OBJ) $(FW_OBJ) $(HA
 	@touch $@
 
 $(BUILD)/tensile: $(BUILD)/host/cli/main.o $(BUILD)/libtensile.a
-	$(CC) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)
+	$(CC) $(LDFLAGS) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)
 
 $(FW_TESTS): $(BUILD)/%: %.c $(PROTO_OBJ) $(PROTO_TEXT_SRC:%.c=$(BUILD)/%.o) $(FW_OBJ) $(MOCK_OBJ) $(HAL_OBJ)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lmsgpackc -lm
+	$(CC) $(CFLAGS_HOST) $(LDFLAGS) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lmsgpackc -lm
 $(DEM_TESTS): $(BUILD)/%: %.c $(DEM_OBJ) $(LIB_OBJ)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lm $(OPENMP)
+	$(CC) $(CFLAGS_HOST) $(LDFLAGS) -o $@ $(filter %.c %.o %.a,$^) -lcmocka -lm $(OPENMP)
 $(HOST_TESTS): $(BUILD)/%: %.c $(BUILD)/libtensile.a
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka $(LDLIBS_HOST)
+	$(CC) $(CFLAGS_HOST) $(LDFLAGS) -o $@ $(filter %.c %.o %.a,$^) -lcmocka $(LDLIBS_HOST)
 $(INT_TESTS): $(BUILD)/%: %.c $(BUILD)/libtensile.a
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) -lcmocka $(LDLIBS_HOST)
+	$(CC) $(CFLAGS_HOST) $(LDFLAGS) -o $@ $(filter %.c %.o %.a,$^) -lcmocka $(LDLIBS_HOST)
 $(BENCH_BIN): $(BUILD)/bench/%: bench/%.c $(BUILD)/libtensile.a
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)
+	$(CC) $(CFLAGS_HOST) $(LDFLAGS) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)
 
 # Install the Debian packages the build and the tests need (root; no-op when present).
 deps:

@@ -22,7 +22,7 @@ XCC       := $(XCROSS)gcc
 XBUILD    := build-aarch64
 XLIBDIR   ?= /usr/lib/aarch64-linux-gnu
 XSONAMES  := libcmocka.so.0 libcsv.so.3 libmsgpackc.so.2
-XFLAGS_DROP := -march=% -mtune=% -mavx% -msse% -mfma% -mbmi% -mlzcnt -mpopcnt -mprefer-vector-width=%
+XFLAGS_DROP := -fsanitize=% -fno-sanitize-recover=% -march=% -mtune=% -mavx% -msse% -mfma% -mbmi% -mlzcnt -mpopcnt -mprefer-vector-width=%
 xflags     = $(filter-out $(XFLAGS_DROP),$(1))
 XOMP      := $(filter -fopenmp,$(CFLAGS_DEM) $(CFLAGS_HOST) $(LDFLAGS))
 

@@ -201,6 +201,9 @@ int cli_run(int argc, char **argv)
         return CLI_EXIT_USAGE;
     }
 
+    /* From here on a signal stops the test instead of the process; one that
+     * comes before the test has started leaves nothing behind. */
+    cli_catch_stop_signals();
     /* Everything is checked before the first file exists. */
     static run_t run;
     static run_log_t out;
@@ -228,7 +231,6 @@ int cli_run(int argc, char **argv)
             fprintf(stderr, "tensile run: no VTK snapshots: %s\n", err);
     }
     can_mem_set_tap(&run.bus, log_frame, &out);
-    cli_catch_stop_signals();
 
     const double wall0_s = wall_now_s();
     while (run_tick(&run) && !cli_stop_signal()) {

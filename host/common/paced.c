@@ -97,10 +97,16 @@ void paced_rt_enter(paced_rt_t *rt, int priority)
         rt->fifo_errno = errno;
     /* Locked memory: no page fault in the loop (the stack and heap are touched
      * already; MCL_FUTURE covers what comes). */
+#if defined(__SANITIZE_ADDRESS__)
+    /* Under AddressSanitizer (make SAN=1) its terabytes of shadow memory are
+     * mapped: locking them all is no test of anything. */
+    rt->lock_errno = ENOTSUP;
+#else
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0)
         rt->locked = true;
     else
         rt->lock_errno = errno;
+#endif
 }
 
 void paced_rt_leave(const paced_rt_t *rt)

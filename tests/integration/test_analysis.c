@@ -335,7 +335,7 @@ static void test_bad_csv_curves(void **state)
     (void)state;
     expect_open_error("elongation_mm,force_n\n0,0\n0.1,1.5\n0.2,abc\n", "line 4, column force_n: 'abc' is not a number");
     expect_open_error("elongation_mm,force_n\n0,0\n0.2,1\n0.1,2\n", "line 4, column elongation_mm");
-    expect_open_error("elongation_mm,load_n\n0,0\n0.1,1\n", "line 1: the header needs columns force_n");
+    expect_open_error("elongation_mm,weight_g\n0,0\n0.1,1\n", "line 1: the header needs a force column");
     expect_open_error("elongation_mm,force_n\n0,0\n0.1\n", "line 3: missing force_n");
     expect_open_error("", "empty file");
 }

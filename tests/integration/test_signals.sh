@@ -13,7 +13,7 @@ fails=0
 check() { what=$1; shift; if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; fails=$((fails + 1)); fi; }
 
 # A random moment within the DEM run's first second of wall time (it takes
-# two to three): 100 to 999 ms, from this shell's pid.
+# two to three): 100 to 999 ms after the test began, from this shell's pid.
 n=0
 for pair in INT:2 TERM:15 HUP:1; do
     sig=${pair%:*} num=${pair#*:}
@@ -22,6 +22,10 @@ for pair in INT:2 TERM:15 HUP:1; do
     out="$tmp/$sig"
     $T run --quiet --no-plot --out "$out" 2>"$tmp/$sig.err" &
     pid=$!
+    # The test has begun once its part files exist (the packing before it
+    # may take a while, longer under a sanitizer): then the random moment.
+    i=0
+    while [ ! -e "$out/.curve.csv.part" ] && [ $i -lt 300 ]; do sleep 0.05; i=$((i + 1)); done
     sleep "$(awk -v m="$ms" 'BEGIN { printf "%.3f", m / 1000 }')"
     kill -"$sig" "$pid"
     wait "$pid"

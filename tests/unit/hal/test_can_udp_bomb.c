@@ -14,6 +14,17 @@
 #include <string.h>     /* memset */
 #include "hal/can_udp.h" /* can_udp_decode, can_udp_encode */
 
+#if defined(__SANITIZE_ADDRESS__)
+/* AddressSanitizer owns malloc: standing between it and the program is not
+ * possible, and its own allocator already refuses blocks of 128 GiB. The
+ * bound is checked in the plain build. */
+#include <stdio.h> /* puts */
+int main(void)
+{
+    puts("test_can_udp_bomb: SKIP under AddressSanitizer (it owns malloc)");
+    return 77;
+}
+#else
 extern void *__libc_malloc(size_t);
 extern void *__libc_calloc(size_t, size_t);
 extern void *__libc_realloc(void *, size_t);
@@ -115,3 +126,4 @@ int main(void)
     msgpack_zone_destroy(&zone);
     return rc;
 }
+#endif /* __SANITIZE_ADDRESS__ */

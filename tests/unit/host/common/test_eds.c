@@ -161,7 +161,7 @@ static void test_every_parameter_is_an_object_and_nothing_else(void **state)
     assert_int_equal(eds_number("OptionalObjects", "SupportedObjects"), 0);
     assert_int_equal(eds_number("ManufacturerObjects", "SupportedObjects"), PARAM_COUNT);
     for (int i = 0; i < PARAM_COUNT; i++) {
-        char n[8], want[8];
+        char n[16], want[16];
         snprintf(n, sizeof n, "%d", i + 1);
         snprintf(want, sizeof want, "0x%04X", (unsigned)param_table[i].od_index);
         assert_string_equal(eds_need("ManufacturerObjects", n), want);
