@@ -101,6 +101,32 @@ static void yield_track(analysis_t *a, const analysis_sample_t *s)
     }
 }
 
+/* The fall in progress: readings in a row in which the filtered force falls by
+ * more than its noise. The filtered force is the mean of ACQ_FILTER_LEN raw
+ * readings, so from one reading to the next it changes by (F[i] - F[i-8]) / 8:
+ * sigma sqrt(2) / 8 for white noise of sigma = mean |second difference| / 1.95
+ * (yield_track). A reading falls when the filtered force drops by more than
+ * ANALYSIS_FALL_MIN_MN and by more than 4 of those sigmas, 0.362 mean |second
+ * difference|: d * n * 11 >= 4 * sum (4.02 sigma), without a division; d <
+ * 2^32, n < 2^24: both sides below 2^60. Per tick: one comparison, and the
+ * sample before the fall copied when one starts. A box-car's difference is
+ * over 8 raw readings, so one noisy reading does not end a fall. */
+_Static_assert(ACQ_FILTER_LEN == 8, "the fall's noise factor 4 / 11 is for an 8-sample filter");
+static void fall_track(analysis_t *a, const analysis_sample_t *s)
+{
+    if (a->hist_next == 0)
+        return;
+    uint32_t ip = a->hist_next - 1U;
+    const analysis_sample_t *p = &a->hist[ip % ANALYSIS_HISTORY];
+    int64_t d = (int64_t)p->force_filt_mN - s->force_filt_mN;
+    bool falls = d > ANALYSIS_FALL_MIN_MN && d * a->noise_n * 11 >= 4 * a->noise_sum_mN;
+    if (falls && !a->falling) {
+        a->fall_index = ip;
+        a->fall_from = *p;
+    }
+    a->falling = falls;
+}
+
 void analysis_sample(analysis_t *a, const analysis_sample_t *s)
 {
     if (!a->running)
@@ -111,6 +137,7 @@ void analysis_sample(analysis_t *a, const analysis_sample_t *s)
     if (a->hist_next >= ANALYSIS_HISTORY) /* the oldest sample leaves the history for the record */
         rec_add(&a->rec, slot->extension_nm, slot->force_mN);
     yield_track(a, s);
+    fall_track(a, s);
     *slot = *s;
     a->hist_next++;
     a->samples++;
@@ -208,19 +235,19 @@ static int32_t noise_band(const analysis_t *a, uint8_t k)
     return fx_sat_i32(fit_scale(a->noise_sum_mN, num, a->rec.f_shift, (int64_t)a->noise_n * den, (uint8_t)(k / 2U)) + 2);
 }
 
-/* The end (exclusive) of the record's rise: just past its largest force, or
- * past the local-maximum yield when that came first. */
-static uint16_t rise_end(const analysis_t *a, bool local_yield)
+/* The end (exclusive) of the rise among the curve's points [0, count): just
+ * past its largest force, or past the local-maximum yield when that came first. */
+static uint16_t rise_end(const analysis_t *a, uint16_t count, bool local_yield)
 {
     const rec_t *r = &a->rec;
     uint16_t end = 0;
-    for (uint16_t i = 1; i < r->count; i++)
+    for (uint16_t i = 1; i < count; i++)
         if (r->pt[i].force > r->pt[end].force)
             end = i;
     end = (uint16_t)(end + 1U);
     if (local_yield) {
         uint16_t n = 0;
-        while (n < r->count && r->pt[n].ext_nm <= a->ymax_ext_nm)
+        while (n < count && r->pt[n].ext_nm <= a->ymax_ext_nm)
             n++;
         if (n < end)
             end = n;
@@ -241,9 +268,12 @@ void analysis_finish(analysis_t *a, uint8_t break_method)
 
     const analysis_cfg_t *c = &a->cfg;
     const int32_t L0 = c->gauge_length_um;
-    /* 1. the break point; the history up to it completes the record */
-    uint32_t bi = break_index(a);
-    const analysis_sample_t br = a->hist[bi % ANALYSIS_HISTORY];
+    /* 1. the break point: the sample before the fall in progress, else before
+     * the largest one-reading fall in the history; the history up to it
+     * completes the record, and the curve ends with the last point that holds
+     * no later sample (a fall longer than the history is in the record) */
+    uint32_t bi = a->falling ? a->fall_index : break_index(a);
+    const analysis_sample_t br = a->falling ? a->fall_from : a->hist[bi % ANALYSIS_HISTORY];
     uint32_t kept = a->hist_next < ANALYSIS_HISTORY ? a->hist_next : ANALYSIS_HISTORY;
     for (uint32_t i = a->hist_next - kept; i <= bi; i++)
         rec_add(&a->rec, a->hist[i % ANALYSIS_HISTORY].extension_nm, a->hist[i % ANALYSIS_HISTORY].force_mN);
@@ -252,11 +282,11 @@ void analysis_finish(analysis_t *a, uint8_t break_method)
     bool local_yield = a->yield_found && a->yield_tick <= br.tick;
 
     /* 2. the steepest straight segment on the raw curve; its zero-force point */
-    mod_curve_t curve = { .rec = &a->rec, .end = a->rec.count, .band_head = noise_band(a, a->rec.head_shift),
-                          .band_tail = noise_band(a, a->rec.shift) };
+    mod_curve_t curve = { .rec = &a->rec, .end = rec_points_through(&a->rec, bi + 1U),
+                          .band_head = noise_band(a, a->rec.head_shift), .band_tail = noise_band(a, a->rec.shift) };
     /* windows of at most twice the ISO strain window (0.4 % at the defaults) */
     int32_t auto_max_nm = strain_to_nm(L0, fx_sat_i32(2 * ((int64_t)c->strain_hi_ppm - c->strain_lo_ppm)));
-    a->auto_seg = mod_auto_segment(&curve, rise_end(a, local_yield), auto_max_nm);
+    a->auto_seg = mod_auto_segment(&curve, rise_end(a, curve.end, local_yield), auto_max_nm);
     uint8_t xq = PROTO_QUALITY_CROSSHEAD | (c->compliance_nm_per_kN > 0 ? PROTO_QUALITY_COMPLIANCE : 0);
     a->zero_nm = 0;
     if (a->auto_seg.status == MOD_OK) {

@@ -4,20 +4,27 @@
  * of the pull, analysis_finish() at the break (docs/analysis.md has the whole
  * story, with the standards' clauses and the figures).
  *
- * Per tick (analysis_sample, about 120 host instructions): the peak (largest
- * filtered force), a 16-sample history for the break point, the yield search
+ * Per tick (analysis_sample, about 140 host instructions): the peak (largest
+ * filtered force), a 16-sample history, the fall in progress (where the break
+ * point is when the break is seen), the yield search
  * (first local maximum of the filtered force followed by a dip of
  * YIELD_DIP_PCT_X100 of it and of ten times its noise, armed above
  * BREAK_ACTIVATION_MN) and the
  * decimated record (record.h: 256 points, 2 KiB, any length of test; the
- * sample leaving the history goes into it, so it never holds a sample after
- * the break point).
+ * sample leaving the history goes into it, so it holds a sample after the
+ * break point only when the fall took longer than the history, and those
+ * points are left off the curve at the break).
  *
  * At the break (analysis_finish, bounded by the record's 256 points), in
  * this order:
- *  1. the break point: the sample before the largest one-reading fall of the
- *     raw force in the history (the last one the specimen carried whole); the
- *     history up to it goes into the record;
+ *  1. the break point, the last sample the specimen carried whole: the sample
+ *     before the fall in progress (readings in a row in which the filtered
+ *     force fell by more than 4 sigma of its reading-to-reading noise, however
+ *     many: a fracture may take tens of readings); where none is in progress
+ *     (a slow decline), the sample before the largest one-reading fall of the
+ *     raw force in the history. The history up to it goes into the record;
+ *     record points holding later samples (a fall longer than the history)
+ *     are left off the curve every method reads;
  *  2. the auto segment (modulus.h) up to the peak (or the local-maximum
  *     yield); its line extended to zero force is the toe offset (ASTM D638
  *     X1). With TOE_COMPENSATION the strains are measured from there and the
@@ -55,6 +62,7 @@
 #define ANALYSIS_YIELD_NOISE_FACTOR 2  /* a yield dip is at least 2 mean |2nd differences| (11 sigma filtered) */
 #define ANALYSIS_NOISE_SAMPLES_MAX (1U << 24) /* the noise estimate stops growing here (sums < 2^58) */
 #define ANALYSIS_BAND_SIGMAS 4 /* a point within 4 sigma of its noise is on a straight run */
+#define ANALYSIS_FALL_MIN_MN 1 /* a falling reading falls by more than this (the filtered force's rounding) */
 
 /* MODULUS_METHOD: which method the MODULUS result reports */
 typedef enum {
@@ -121,6 +129,11 @@ typedef struct {
     uint32_t yield_tick;       /* the sample that completed the dip */
     int64_t noise_sum_mN;      /* sum of |second difference| of the raw force ... */
     uint32_t noise_n;          /* ... over this many samples */
+    /* the fall in progress: readings in a row in which the filtered force fell
+     * by more than its noise (analysis.c, fall_track) */
+    bool falling;
+    uint32_t fall_index;       /* the sample before its first reading: its index (= its record sample) ... */
+    analysis_sample_t fall_from; /* ... and the sample */
     /* what analysis_finish found (for the tests and the view) */
     uint32_t break_tick;
     int32_t zero_nm;           /* strains are measured from here: 0 or the toe offset */

@@ -98,3 +98,17 @@ void rec_flush(rec_t *r)
     r->sum_force_mN = 0;
     r->gathered = 0;
 }
+
+uint16_t rec_points_through(const rec_t *r, uint32_t samples)
+{
+    if (samples >= r->samples)
+        return r->count; /* every point, the flushed last one too */
+    uint64_t n, head_samples = (uint64_t)r->head << r->head_shift;
+    if (r->head == 0)
+        n = (uint64_t)samples >> r->shift;
+    else if (samples <= head_samples)
+        n = (uint64_t)samples >> r->head_shift;
+    else
+        n = r->head + (((uint64_t)samples - head_samples) >> r->shift);
+    return n < r->count ? (uint16_t)n : r->count;
+}

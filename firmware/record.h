@@ -64,5 +64,9 @@ int32_t rec_force_to_mN(const rec_t *r, int64_t force);
 void rec_add(rec_t *r, int32_t ext_nm, int32_t force_mN);
 /* The end of the test: the samples gathered so far become the last point. */
 void rec_flush(rec_t *r);
+/* How many leading points hold only the first `samples` samples (a point
+ * holds 2^head_shift samples in the head, 2^shift in the tail): the curve up
+ * to a sample already in the record, the points after it left out. */
+uint16_t rec_points_through(const rec_t *r, uint32_t samples);
 
 #endif /* RECORD_H */

@@ -220,6 +220,47 @@ static void test_toe_curve_compensated(void **state)
     run_close(&run);
 }
 
+/* A brittle specimen whose fracture takes 2.5 um (30 ms at 5 mm/min): the
+ * linear curve to 10.896 N at 726.4 um, then straight down to zero. No yield
+ * (the fall is no dip after a maximum), and the break point is where the fall
+ * starts: force at break the peak's, elongation at break the peak's. */
+static void test_brittle_fall_through_the_machine(void **state)
+{
+    (void)state;
+    static run_config_t cfg;
+    static machine_t m;
+    strcpy(csv_path, "/tmp/test_analysis_XXXXXX");
+    int fd = mkstemp(csv_path);
+    assert_true(fd >= 0);
+    FILE *fp = fdopen(fd, "w");
+    fprintf(fp, "elongation_mm,force_n\n");
+    for (double u = 0; u < 726000 + 0.5; u += 1000)
+        fprintf(fp, "%.6f,%.9f\n", u * 1e-6, linear(u) * 1e-3);
+    fprintf(fp, "0.726400,10.896\n0.728900,0\n");
+    fclose(fp);
+    csv_config(&cfg, csv_path);
+    run_machine(&cfg, &m);
+    unlink(csv_path);
+    /* the truth up to the last sample before the fall */
+    while (m.s.n > 0 && m.s.x[m.s.n - 1] + m.zero_nm > 726400)
+        m.s.n--;
+    analysis_cfg_t ac = method_of(&run.cfg.settings);
+    ref_t r = reference(&m.s, &ac);
+    print_message("yield %s (%s), force at break %.3f N (peak %.3f N), elongation at break %.0f nm (ref %.0f)\n",
+                  m.res[PROTO_RES_YIELD_STRESS].quality & PROTO_QUALITY_VALID ? "valid" : "none",
+                  proto_method_name(m.res[PROTO_RES_YIELD_STRESS].method),
+                  m.res[PROTO_RES_FORCE_AT_BREAK].value * 1e-3, m.res[PROTO_RES_PEAK_FORCE].value * 1e-3,
+                  (double)m.res[PROTO_RES_ELONGATION_AT_BREAK].value, r.break_nm);
+    assert_false(r.yield);
+    assert_int_equal(m.res[PROTO_RES_YIELD_STRESS].quality & PROTO_QUALITY_VALID, 0);
+    assert_int_equal(m.res[PROTO_RES_YIELD_STRESS].method, PROTO_METHOD_OFFSET);
+    check_modulus(m.res, &r, 75000);
+    check_break(m.res, &r, 726400 - m.zero_nm);
+    assert_rel(value(m.res, PROTO_RES_FORCE_AT_BREAK), m.s.ff[m.s.n - 1], FW_REL);
+    samples_free(&m.s);
+    run_close(&run);
+}
+
 /* ---- the elastic specimen with a 0.2 mm grip toe ----------------------------------- */
 static void elastic(double toe_mm, bool compensate, machine_t *m)
 {
@@ -369,6 +410,7 @@ int main(void)
         cmocka_unit_test(test_bilinear_with_a_yield_dip),
         cmocka_unit_test(test_bilinear_offset_yield),
         cmocka_unit_test(test_toe_curve_compensated),
+        cmocka_unit_test(test_brittle_fall_through_the_machine),
         cmocka_unit_test(test_grip_toe_compensated),
         cmocka_unit_test(test_results_on_request),
         cmocka_unit_test(test_bad_csv_curves),

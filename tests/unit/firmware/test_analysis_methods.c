@@ -86,6 +86,67 @@ static void pull(analysis_t *a, const analysis_cfg_t *cfg, curve_fn F, double v_
     analysis_finish(a, PROTO_METHOD_BREAK_SHARP);
 }
 
+/* A brittle fracture that takes time: the curve F up to the last whole sample
+ * (where it passes break_mN), then a straight fall to zero over fall_nm of
+ * extension, sampled on until the sequence would see the break
+ * (firmware/sequence.c, at the defaults: armed above the activation force,
+ * the filtered force below 50 % of its peak, or a fall of more than 5 % of
+ * the peak between two readings). s holds the samples up to the last whole
+ * one, as pull() gives them. */
+static void pull_fall(analysis_t *a, const analysis_cfg_t *cfg, curve_fn F, double v_nm, double break_mN,
+                      double fall_nm, double noise_mN, int n_max, samples_t *s)
+{
+    analysis_init(a, cfg);
+    analysis_begin(a, 0);
+    s->x = malloc(sizeof(double) * (size_t)n_max);
+    s->f = malloc(sizeof(double) * (size_t)n_max);
+    s->ff = malloc(sizeof(double) * (size_t)n_max);
+    int32_t ring[8] = { 0 };
+    int fill = 0, pos = 0;
+    int64_t sum = 0;
+    int32_t peak = INT32_MIN, last = 0;
+    bool armed = false;
+    double x_b = -1, f_b = 0; /* where the fall starts, and its force */
+    s->n = 0;
+    for (int i = 0; i < n_max; i++) {
+        double x = v_nm * i, fx;
+        if (x_b < 0 && F(x) >= break_mN) {
+            x_b = x; /* this sample is the last whole one */
+            f_b = F(x);
+            s->n = i + 1;
+        }
+        fx = x_b < 0 || x == x_b ? F(x) : (x - x_b >= fall_nm ? 0.0 : f_b * (1 - (x - x_b) / fall_nm));
+        int32_t raw = (int32_t)llround(fx + noise_mN * gauss());
+        if (fill == 8)
+            sum -= ring[pos];
+        else
+            fill++;
+        ring[pos] = raw;
+        sum += raw;
+        pos = (pos + 1) % 8;
+        int32_t filt = (int32_t)llround((double)sum / fill);
+        if (s->n == 0 || i < s->n) {
+            s->x[i] = llround(x);
+            s->f[i] = raw;
+            s->ff[i] = filt;
+        }
+        analysis_sample_t smp = { .tick = (uint32_t)i, .force_mN = raw, .force_filt_mN = filt,
+                                  .position_nm = (int32_t)llround(x), .extension_nm = (int32_t)llround(x) };
+        analysis_sample(a, &smp);
+        /* the sequence's break check on the same sample */
+        peak = i == 0 || filt > peak ? filt : peak;
+        armed = armed || filt > cfg->activation_mN;
+        bool drop = (int64_t)filt * 100 < (int64_t)peak * 50;
+        bool sharp = i > 0 && ((int64_t)last - filt) * 100 > (int64_t)peak * 5;
+        last = filt;
+        if (armed && (drop || sharp)) {
+            analysis_finish(a, drop ? PROTO_METHOD_BREAK_DROP : PROTO_METHOD_BREAK_SHARP);
+            return;
+        }
+    }
+    fail_msg("no break in %d samples", n_max);
+}
+
 /* ---- the curves -------------------------------------------------------------------- */
 static void test_linear_brittle(void **state)
 {
@@ -180,6 +241,47 @@ static void test_toe_compensation(void **state)
     assert_true(value(a.res, PROTO_RES_STRAIN_AT_BREAK) > 1.2 * (10900 / 0.015) / L0_UM * 1e3);
     assert_false(a.res[PROTO_RES_STRAIN_AT_BREAK].quality & PROTO_QUALITY_TOE);
     samples_free(&s);
+}
+
+/* A linear curve to 10.896 N that falls to zero over 2.5 um (30 readings at
+ * 5 mm/min): the fall is the fracture, not the dip after a maximum (ISO 527
+ * reports no yield for a specimen that breaks without one), and the break
+ * point is where the fall starts, the last sample the specimen carried whole:
+ * its force is the peak's, not one from inside the fall. On the 100 N cell
+ * (0.3 mN) and with the 10 kN cell's 20 mN of noise; and a fall over 25 um
+ * (300 readings), so long that a few record points lie in it: the curve the
+ * methods read ends before them (else the offset line meets the fall). */
+static void test_brittle_fall_is_no_yield(void **state)
+{
+    (void)state;
+    static analysis_t a;
+    const struct { double noise_mN, fall_nm; int32_t capacity_N; } cases[] = {
+        { 0.3, 2500, 100 }, { 20.0, 2500, 10000 }, { 0.3, 25000, 100 },
+    };
+    for (int k = 0; k < 3; k++) {
+        samples_t s;
+        analysis_cfg_t cfg = method();
+        cfg.capacity_N = cases[k].capacity_N;
+        pull_fall(&a, &cfg, linear, V_NM, 10896, cases[k].fall_nm, cases[k].noise_mN, 20000, &s);
+        ref_t r = reference(&s, &cfg);
+        print_message("%.1f mN noise, fall %.1f um: yield %s (%s), force at break %d mN (last whole sample: "
+                      "filtered %.0f mN), peak %d mN; curve %u of %u record points\n",
+                      cases[k].noise_mN, cases[k].fall_nm * 1e-3,
+                      a.res[PROTO_RES_YIELD_STRESS].quality & PROTO_QUALITY_VALID ? "valid" : "none",
+                      proto_method_name(a.res[PROTO_RES_YIELD_STRESS].method),
+                      a.res[PROTO_RES_FORCE_AT_BREAK].value, s.ff[s.n - 1], a.res[PROTO_RES_PEAK_FORCE].value,
+                      rec_points_through(&a.rec, (uint32_t)s.n), a.rec.count);
+        assert_false(r.yield);
+        assert_int_equal(a.res[PROTO_RES_YIELD_STRESS].method, PROTO_METHOD_OFFSET);
+        assert_int_equal(a.res[PROTO_RES_YIELD_STRESS].quality & PROTO_QUALITY_VALID, 0);
+        assert_int_equal(a.res[PROTO_RES_FORCE_AT_YIELD].quality & PROTO_QUALITY_VALID, 0);
+        if (cases[k].noise_mN < 1) /* a chord end on the 10 kN cell carries 0.3 % of noise (test_noise_is_no_yield) */
+            check_modulus(a.res, &r, 75000);
+        check_break(a.res, &r, 10896 / 0.015);
+        assert_rel(value(a.res, PROTO_RES_FORCE_AT_BREAK), s.ff[s.n - 1], FW_REL);
+        assert_true(a.res[PROTO_RES_FORCE_AT_BREAK].value <= a.res[PROTO_RES_PEAK_FORCE].value);
+        samples_free(&s);
+    }
 }
 
 /* Ten minutes at 5 mm/min (600 000 samples): the record stays 256 points, its
@@ -410,6 +512,7 @@ int main(void)
         cmocka_unit_test(test_fit_line_frames),
         cmocka_unit_test(test_method_parameters_refused),
         cmocka_unit_test(test_start_refused_with_crossed_windows),
+        cmocka_unit_test(test_brittle_fall_is_no_yield), /* last: the noise of the tests before stays as it was */
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
