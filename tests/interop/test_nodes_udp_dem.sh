@@ -88,5 +88,5 @@ check "and what to change" sh -c "grep -q 'dem_steps_per_ms' '$tmp/slow_plant.tx
 check "its verdict line" grep -q "^plant: probe_verdict too slow" "$tmp/slow_plant.txt"
 sed 's/^/  /' "$tmp/slow_console.txt" | grep "tensile console"
 check "the console without a plant says so and fails" sh -c "[ \"\$(cat '$tmp/slow_console_rc')\" = 1 ] &&
-    grep -q 'has not seen its plant' '$tmp/slow_console.txt'"
+    grep -q 'does not see its plant' '$tmp/slow_console.txt'"
 exit $fail
