@@ -289,11 +289,19 @@ void analysis_finish(analysis_t *a, uint8_t break_method)
     a->auto_seg = mod_auto_segment(&curve, rise_end(a, curve.end, local_yield), auto_max_nm);
     uint8_t xq = PROTO_QUALITY_CROSSHEAD | (c->compliance_nm_per_kN > 0 ? PROTO_QUALITY_COMPLIANCE : 0);
     a->zero_nm = 0;
+    a->toe_detected = false;
     if (a->auto_seg.status == MOD_OK) {
         int32_t toe_nm = fit_x_at(&a->auto_seg.line, 0);
+        /* a toe in the window: the straight run starts after its lower end,
+         * and its line meets zero force after the preload's end (a curve
+         * straight from the preload meets it before, by the preload's own
+         * elongation) */
+        a->toe_detected = a->auto_seg.x_start_nm > strain_to_nm(L0, c->strain_lo_ppm) && toe_nm > 0;
         put(a, PROTO_RES_TOE_OFFSET, toe_nm, PROTO_METHOD_TOE,
-            (uint8_t)(xq | force_quality(a, rec_force_to_mN(&a->rec, a->auto_seg.f_low))));
-        if (c->toe_compensation) {
+            (uint8_t)(xq | force_quality(a, rec_force_to_mN(&a->rec, a->auto_seg.f_low)) |
+                      (a->toe_detected ? PROTO_QUALITY_TOE : 0)));
+        if (c->toe_compensation == ANALYSIS_TOE_ALWAYS ||
+            (c->toe_compensation == ANALYSIS_TOE_DETECTED && a->toe_detected)) {
             curve.toe = true;
             curve.toe_line = a->auto_seg.line;
             curve.x_join_nm = a->auto_seg.x_start_nm;

@@ -27,8 +27,13 @@
  *     are left off the curve every method reads;
  *  2. the auto segment (modulus.h) up to the peak (or the local-maximum
  *     yield); its line extended to zero force is the toe offset (ASTM D638
- *     X1). With TOE_COMPENSATION the strains are measured from there and the
- *     curve below the segment is replaced by that line;
+ *     X1). A toe is detected when that straight run starts after the strain
+ *     window's lower end (chord and regression would read the toe) and the
+ *     toe offset is positive (the curve reached the preload before its
+ *     linear part would: slack the preload did not take up); TOE on the toe
+ *     offset says so. With TOE_COMPENSATION 1, or 2 (the default) and a toe
+ *     detected, the strains are measured from the toe offset and the curve
+ *     below the segment is replaced by that line;
  *  3. chord and regression between MODULUS_STRAIN_LO/HI_PPM of strain (from
  *     the zero), the force window between MODULUS_FORCE_LO/HI_MN;
  *     MODULUS_METHOD picks the one reported as the modulus;
@@ -45,7 +50,8 @@
  * system only above a lower limit), and on a modulus whose window starts
  * there; CROSSHEAD on strain, elongation and modulus (grip travel, not an
  * extensometer), COMPLIANCE with it when FRAME_COMPLIANCE is subtracted; TOE
- * on what is measured from the compensated zero; FEW_POINTS (not valid) on a
+ * on what is measured from the compensated zero, and on the toe offset when a
+ * toe was detected (compensated or not); FEW_POINTS (not valid) on a
  * method whose window held fewer than MOD_MIN_POINTS record points. */
 #ifndef ANALYSIS_H
 #define ANALYSIS_H
@@ -72,6 +78,14 @@ typedef enum {
     ANALYSIS_MODULUS_FORCE_WINDOW = 4,
 } analysis_modulus_method_t;
 
+/* TOE_COMPENSATION: when the strains count from the toe-compensated zero */
+typedef enum {
+    ANALYSIS_TOE_OFF = 0,      /* never: from the end of the preload (ISO 527) */
+    ANALYSIS_TOE_ALWAYS = 1,   /* always (ASTM D638 X1) */
+    ANALYSIS_TOE_DETECTED = 2, /* where a toe is detected: the straight run starts after the strain window's
+                                  lower end, and its line meets zero force after the preload's end */
+} analysis_toe_t;
+
 /* The test method's consistency, checked when a test starts. */
 typedef enum {
     ANALYSIS_CFG_OK = 0,
@@ -91,7 +105,7 @@ typedef struct {
     uint8_t modulus_method;       /* analysis_modulus_method_t */
     int32_t strain_lo_ppm, strain_hi_ppm;
     int32_t force_lo_mN, force_hi_mN;
-    bool toe_compensation;
+    uint8_t toe_compensation;     /* analysis_toe_t */
     int32_t yield_dip_pct_x100;
     int32_t yield_offset_ppm;
 } analysis_cfg_t;
@@ -136,6 +150,7 @@ typedef struct {
     analysis_sample_t fall_from; /* ... and the sample */
     /* what analysis_finish found (for the tests and the view) */
     uint32_t break_tick;
+    bool toe_detected;         /* the toe reaches into the modulus strain window (ANALYSIS_TOE_DETECTED) */
     int32_t zero_nm;           /* strains are measured from here: 0 or the toe offset */
     mod_result_t auto_seg, chord, regression, force_window;
     analysis_result_t res[PROTO_RES_COUNT];

@@ -101,7 +101,7 @@ static void configure(void)
         .strain_hi_ppm = param_get(PARAM_MODULUS_STRAIN_HI_PPM),
         .force_lo_mN = param_get(PARAM_MODULUS_FORCE_LO_MN),
         .force_hi_mN = param_get(PARAM_MODULUS_FORCE_HI_MN),
-        .toe_compensation = param_get(PARAM_TOE_COMPENSATION) != 0,
+        .toe_compensation = (uint8_t)param_get(PARAM_TOE_COMPENSATION),
         .yield_dip_pct_x100 = param_get(PARAM_YIELD_DIP_PCT_X100),
         .yield_offset_ppm = param_get(PARAM_YIELD_OFFSET_PPM),
     };

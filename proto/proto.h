@@ -156,7 +156,8 @@ typedef enum { /* RESULT.method */
 #define PROTO_QUALITY_BELOW_RANGE 0x02U /* force below the load cell's verified range */
 #define PROTO_QUALITY_CROSSHEAD 0x04U   /* strain from crosshead travel, not an extensometer */
 #define PROTO_QUALITY_COMPLIANCE 0x08U  /* the frame's compliance was subtracted from that travel */
-#define PROTO_QUALITY_TOE 0x10U         /* measured from the toe-compensated zero (ASTM D638) */
+#define PROTO_QUALITY_TOE 0x10U         /* measured from the toe-compensated zero (ASTM D638); on the toe
+                                           offset: a toe was detected in the modulus strain window */
 #define PROTO_QUALITY_FEW_POINTS 0x20U  /* the method's window held too few points: not valid */
 #define PROTO_QUALITY_MASK 0x3FU
 

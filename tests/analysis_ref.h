@@ -229,6 +229,9 @@ static inline ref_line_t ref_auto(const samples_t *s, int end, double max_width,
 typedef struct {
     double chord, regression, auto_seg, force_window; /* kPa */
     double toe_nm, zero_nm;
+    bool toe_detected;          /* the straight run starts inside the strain window, its line meets zero force
+                                   right of the curve's start */
+    bool compensated;           /* toe_compensation 1, or 2 and detected */
     bool yield;
     double yield_mN, yield_nm;  /* from the zero */
     double break_nm;            /* from the zero */
@@ -271,7 +274,11 @@ static inline ref_t reference(const samples_t *s, const analysis_cfg_t *cfg)
     r.auto_seg = kpa(a.k);
     r.toe_nm = a.xc - a.fc / a.k;
     ref_curve_t c = { .s = s };
-    if (cfg->toe_compensation) {
+    /* toe_compensation: 0 never, 1 always, 2 where a toe is detected */
+    int toe_mode = (int)cfg->toe_compensation;
+    r.toe_detected = x_join > L0_UM * cfg->strain_lo_ppm * 1e-3 && r.toe_nm > 0;
+    r.compensated = toe_mode == 1 || (toe_mode == 2 && r.toe_detected);
+    if (r.compensated) {
         c.toe = true, c.toe_line = a, c.x_join = x_join;
         r.zero_nm = r.toe_nm;
     }

@@ -29,8 +29,34 @@ static void add_note(char *buf, size_t n, const char *what)
     snprintf(buf + len, n - len, "%s%s", len ? "; " : "", what);
 }
 
+/* The result i of the set, where it came valid with all of the bits q. */
+static bool has_bits(const console_t *c, uint8_t i, uint8_t q)
+{
+    q |= PROTO_QUALITY_VALID;
+    return c->have_result[i] && (c->results[i].quality & q) == q;
+}
+
+/* TOE on toe_offset: a toe reaches into the modulus strain window (the
+ * straight run starts after its lower end); TOE on the strains: they count
+ * from the toe-compensated zero. */
+static bool toe_detected(const console_t *c)
+{
+    return has_bits(c, PROTO_RES_TOE_OFFSET, PROTO_QUALITY_TOE);
+}
+
+static bool toe_compensated(const console_t *c)
+{
+    return has_bits(c, PROTO_RES_ELONGATION_AT_BREAK, PROTO_QUALITY_TOE);
+}
+
+/* A modulus read in the strain window: inside a detected toe unless compensated. */
+static bool reads_strain_window(const proto_result_t *r)
+{
+    return r->method == PROTO_METHOD_CHORD || r->method == PROTO_METHOD_REGRESSION;
+}
+
 /* The quality bits in words (docs/tensile.dbc, Quality). */
-static void note_of(const proto_result_t *r, char *buf, size_t n)
+static void note_of(const console_t *c, const proto_result_t *r, char *buf, size_t n)
 {
     buf[0] = '\0';
     if (!(r->quality & PROTO_QUALITY_VALID)) {
@@ -49,8 +75,17 @@ static void note_of(const proto_result_t *r, char *buf, size_t n)
     if (r->quality & PROTO_QUALITY_CROSSHEAD)
         add_note(buf, n, (r->quality & PROTO_QUALITY_COMPLIANCE) ? "from crosshead travel less the frame's compliance"
                                                                  : "from crosshead travel");
-    if (r->quality & PROTO_QUALITY_TOE)
-        add_note(buf, n, "from the toe-compensated zero");
+    if (r->index == PROTO_RES_TOE_OFFSET) {
+        if (toe_detected(c))
+            add_note(buf, n, toe_compensated(c) ? "a toe in the modulus window: compensated, the zero of every strain"
+                                                : "a toe in the modulus window: not compensated (toe_compensation=0)");
+        else if (toe_compensated(c))
+            add_note(buf, n, "toe compensated: the zero of every strain");
+    } else if (r->quality & PROTO_QUALITY_TOE) {
+        add_note(buf, n, "toe compensated: from the corrected zero");
+    } else if (toe_detected(c) && reads_strain_window(r)) {
+        add_note(buf, n, "inside the toe: not compensated (toe_compensation=0)");
+    }
 }
 
 void results_write_csv(FILE *fp, const console_t *c)
@@ -71,7 +106,7 @@ void results_write_csv(FILE *fp, const console_t *c)
         bool valid = (r->quality & PROTO_QUALITY_VALID) != 0;
         char fmt[16], note[192];
         snprintf(fmt, sizeof fmt, "%%.%df", decimals);
-        note_of(r, note, sizeof note);
+        note_of(c, r, note, sizeof note);
         csv_out_text(&w, proto_result_name(i));
         if (valid)
             csv_out_num(&w, fmt, v);
@@ -103,9 +138,24 @@ void results_write_report(FILE *fp, const console_t *c, const settings_t *s, con
             modulus_methods[mm >= 1 && mm <= 4 ? mm : 0], settings_fw_user(s, PARAM_MODULUS_STRAIN_LO_PPM),
             settings_fw_user(s, PARAM_MODULUS_STRAIN_HI_PPM), settings_fw_user(s, PARAM_MODULUS_FORCE_LO_MN),
             settings_fw_user(s, PARAM_MODULUS_FORCE_HI_MN));
-    fprintf(fp, "toe, yield      toe compensation %s; yield: a dip of %.2f %% after a maximum, else the %.4f %% offset\n",
-            s->fw[PARAM_TOE_COMPENSATION] ? "on (ASTM D638)" : "off", settings_fw_user(s, PARAM_YIELD_DIP_PCT_X100),
-            settings_fw_user(s, PARAM_YIELD_OFFSET_PPM));
+    static const char *const toe_modes[] = { "off", "always (ASTM D638)",
+                                             "where a toe reaches into the modulus window (ASTM D638)" };
+    int32_t tm = s->fw[PARAM_TOE_COMPENSATION];
+    char toe_outcome[128] = "";
+    if (c->have_result[PROTO_RES_TOE_OFFSET]) {
+        double zero_mm = c->results[PROTO_RES_TOE_OFFSET].value * 1e-6;
+        if (toe_detected(c) && toe_compensated(c))
+            snprintf(toe_outcome, sizeof toe_outcome, ": a toe detected, compensated (strains from %.6f mm)", zero_mm);
+        else if (toe_detected(c))
+            snprintf(toe_outcome, sizeof toe_outcome, ": a toe detected, not compensated (chord and regression read it)");
+        else if (toe_compensated(c))
+            snprintf(toe_outcome, sizeof toe_outcome, ": compensated (strains from %.6f mm)", zero_mm);
+        else
+            snprintf(toe_outcome, sizeof toe_outcome, ": no toe in the modulus window");
+    }
+    fprintf(fp, "toe             toe compensation %s%s\n", toe_modes[tm >= 0 && tm <= 2 ? tm : 0], toe_outcome);
+    fprintf(fp, "yield           a dip of %.2f %% after a maximum, else the %.4f %% offset\n",
+            settings_fw_user(s, PARAM_YIELD_DIP_PCT_X100), settings_fw_user(s, PARAM_YIELD_OFFSET_PPM));
     fprintf(fp, "break           armed above %.3f N; below %.0f %% of the peak or a fall of %.0f %% of it per reading\n",
             settings_fw_user(s, PARAM_BREAK_ACTIVATION_MN), settings_fw_user(s, PARAM_BREAK_THRESHOLD_PCT),
             settings_fw_user(s, PARAM_BREAK_SHARP_PCT));
@@ -131,7 +181,7 @@ void results_write_report(FILE *fp, const console_t *c, const settings_t *s, con
         int decimals;
         double v = result_value(r, &unit, &decimals);
         char note[192], value[32];
-        note_of(r, note, sizeof note);
+        note_of(c, r, note, sizeof note);
         if (r->quality & PROTO_QUALITY_VALID)
             snprintf(value, sizeof value, "%.*f", decimals, v);
         else

@@ -9,8 +9,10 @@
  * double-precision code of analysis_ref.h: every result within 0.1 % of it,
  * and it within 1 % of the curve's known value. Then the elastic specimen
  * with a 0.2 mm grip toe: compensated, modulus and strain within 1 % of the
- * toe-free machine's. And what must be refused: bad CSV files (the error
- * names the line), out-of-range and crossed method parameters. */
+ * toe-free machine's; a default run (the default grips' toe compensated by
+ * default); a brittle fall over 30 readings. And what must be refused: bad
+ * CSV files (the error names the line), out-of-range and crossed method
+ * parameters. */
 #include <stdarg.h>              /* cmocka */
 #include <stddef.h>              /* cmocka */
 #include <setjmp.h>              /* cmocka */
@@ -71,7 +73,7 @@ static analysis_cfg_t method_of(const settings_t *s)
         .activation_mN = s->fw[PARAM_BREAK_ACTIVATION_MN], .modulus_method = (uint8_t)s->fw[PARAM_MODULUS_METHOD],
         .strain_lo_ppm = s->fw[PARAM_MODULUS_STRAIN_LO_PPM], .strain_hi_ppm = s->fw[PARAM_MODULUS_STRAIN_HI_PPM],
         .force_lo_mN = s->fw[PARAM_MODULUS_FORCE_LO_MN], .force_hi_mN = s->fw[PARAM_MODULUS_FORCE_HI_MN],
-        .toe_compensation = s->fw[PARAM_TOE_COMPENSATION] != 0,
+        .toe_compensation = (uint8_t)s->fw[PARAM_TOE_COMPENSATION],
         .yield_dip_pct_x100 = s->fw[PARAM_YIELD_DIP_PCT_X100], .yield_offset_ppm = s->fw[PARAM_YIELD_OFFSET_PPM],
     };
 }
@@ -318,6 +320,45 @@ static void test_grip_toe_compensated(void **state)
     samples_free(&raw.s);
 }
 
+/* A default run on a 100 N cell: the elastic specimen at its default 60 MPa,
+ * the default grips' 0.05 mm toe (0.3 N seat force, above the 0.1 N
+ * preload). The toe reaches into the ISO window, so the default
+ * toe_compensation (2) compensates it and says so (TOE on toe_offset and on
+ * the moduli and strains): the modulus is the specimen's stiffness as a
+ * modulus over the gauge length and the neck (73.84 MPa: the dumb-bell's
+ * wider ends are stiffer than the neck, which crosshead travel cannot tell
+ * apart; 60 MPa would need an extensometer on the neck) within 1 %. */
+static void test_default_run_toe_compensated(void **state)
+{
+    (void)state;
+    static run_config_t cfg;
+    static machine_t m;
+    run_config_defaults(&cfg);
+    strcpy(cfg.specimen, "elastic");
+    set(&cfg, "load_cell_capacity_n=100");
+    run_machine(&cfg, &m);
+    dumbbell_t g = settings_geometry(&run.cfg.settings);
+    double k_n_per_m = 1.0 / dumbbell_compliance(&g, run.cfg.settings.hp.v[HPARAM_SPECIMEN_MODULUS_MPA] * 1e6);
+    double known_kpa = kpa(k_n_per_m * 1e-6);
+    analysis_cfg_t ac = method_of(&run.cfg.settings);
+    ref_t r = reference(&m.s, &ac);
+    print_message("default run: modulus %.3f MPa (%s, quality 0x%02x), specimen %.3f MPa, toe offset %.4f mm "
+                  "(quality 0x%02x)\n",
+                  m.res[PROTO_RES_MODULUS].value * 1e-3, proto_method_name(m.res[PROTO_RES_MODULUS].method),
+                  m.res[PROTO_RES_MODULUS].quality, known_kpa * 1e-3, m.res[PROTO_RES_TOE_OFFSET].value * 1e-6,
+                  m.res[PROTO_RES_TOE_OFFSET].quality);
+    assert_int_equal(m.res[PROTO_RES_MODULUS].method, PROTO_METHOD_CHORD);
+    assert_rel(value(m.res, PROTO_RES_MODULUS), known_kpa, 0.01);
+    assert_true(r.toe_detected);
+    check_modulus(m.res, &r, known_kpa);
+    check_break(m.res, &r, value(m.res, PROTO_RES_FORCE_AT_BREAK) * 1e-3 / k_n_per_m * 1e9);
+    assert_true(m.res[PROTO_RES_TOE_OFFSET].quality & PROTO_QUALITY_TOE);
+    assert_true(m.res[PROTO_RES_MODULUS].quality & PROTO_QUALITY_TOE);
+    assert_true(m.res[PROTO_RES_STRAIN_AT_BREAK].quality & PROTO_QUALITY_TOE);
+    samples_free(&m.s);
+    run_close(&run);
+}
+
 /* RESULTS after the test: the same set again, every index once. */
 static unsigned result_frames;
 static void count_results(void *ctx, const can_port_t *sender, const struct can_frame *f)
@@ -387,7 +428,7 @@ static void test_method_parameters_refused(void **state)
     static run_config_t cfg;
     char err[512];
     run_config_defaults(&cfg);
-    const char *bad[] = { "modulus_method=5", "modulus_method=0", "toe_compensation=2", "yield_dip_pct=0",
+    const char *bad[] = { "modulus_method=5", "modulus_method=0", "toe_compensation=3", "yield_dip_pct=0",
                           "modulus_strain_hi_pct=60", "yield_offset_pct=0.00001", "modulus_strain_lo_pct=-1" };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         assert_int_equal(settings_assign(&cfg.settings, bad[i], err, sizeof err), -1);
@@ -412,6 +453,7 @@ int main(void)
         cmocka_unit_test(test_toe_curve_compensated),
         cmocka_unit_test(test_brittle_fall_through_the_machine),
         cmocka_unit_test(test_grip_toe_compensated),
+        cmocka_unit_test(test_default_run_toe_compensated),
         cmocka_unit_test(test_results_on_request),
         cmocka_unit_test(test_bad_csv_curves),
         cmocka_unit_test(test_method_parameters_refused),

@@ -75,6 +75,10 @@ check "results header" sh -c "head -1 '$tmp/a/results.csv' | grep -qx 'name,valu
 check "peak_force in N, valid" grep -qE '^peak_force,[0-9]+\.[0-9]{3},N,maximum,1,' "$tmp/a/results.csv"
 check "tensile_strength in MPa, valid" grep -qE '^tensile_strength,[01]\.[0-9]{6},MPa,peak_over_area,1,' \
     "$tmp/a/results.csv"
+# the default grips' toe reaches into the ISO window: compensated by default, and said so
+check "report: a toe detected, compensated" grep -q "^toe  *toe compensation where a toe reaches into the modulus window (ASTM D638): a toe detected, compensated (strains from 0\.0[0-9]* mm)$" "$tmp/a/report.txt"
+check "results: the modulus toe compensated" grep -qE '^modulus,7[0-9]\.[0-9]{3},MPa,chord,1,.*toe compensated: from the corrected zero$' "$tmp/a/results.csv"
+check "results: toe_offset is the zero" grep -qE '^toe_offset,0\.0[0-9]{5},mm,toe,1,".*a toe in the modulus window: compensated, the zero of every strain"$' "$tmp/a/results.csv"
 check "can.log is candump -l" sh -c \
     "! grep -vE '^\([0-9]{10}\.[0-9]{6}\) vcan0 [0-9A-F]{3}#([0-9A-F]{2}){0,8}$' '$tmp/a/can.log' | grep -q ."
 check "can.log starts with the controller's boot-up" sh -c "head -1 '$tmp/a/can.log' | grep -q ' 701#00$'"

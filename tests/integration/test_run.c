@@ -108,13 +108,17 @@ static void test_elastic_specimen(void **state)
     /* elongation at break: the true specimen elongation plus grip slip (the
      * firmware has no extensometer: crosshead minus frame compliance) */
     double elong_mm = result(&run, PROTO_RES_ELONGATION_AT_BREAK) * 1e-6;
-    /* measured from the end of the preload (0.1 N), where extension is zeroed;
-     * the grips' slip (toe 0.05 mm, seat force 0.3 N) is in it, the frame's
-     * compliance (the firmware knows it) is not */
+    /* the grips' slip (toe 0.05 mm, seat force 0.3 N) reaches into the ISO
+     * window, so by default (toe_compensation 2) it is compensated: measured
+     * from where the linear part meets zero force, the elongation is the
+     * specimen's own, F / k (the frame's compliance, which the firmware
+     * knows, is not in it either). From the end of the preload (0.1 N, where
+     * extension is zeroed) it would be (F - 0.1 N) / k plus the slip after it. */
     double k_spec = 1.0 / dumbbell_compliance(&g, 60e6);
-    double f_pre = 0.1, f_brk = result(&run, PROTO_RES_FORCE_AT_BREAK) * 1e-3;
-    double expect_mm = ((f_brk - f_pre) / k_spec + 0.05e-3 * (exp(-f_pre / 0.3) - exp(-f_brk / 0.3))) * 1e3;
-    print_message("elongation at break %.4f mm, expected about %.4f mm\n", elong_mm, expect_mm);
+    double f_brk = result(&run, PROTO_RES_FORCE_AT_BREAK) * 1e-3;
+    double expect_mm = f_brk / k_spec * 1e3;
+    print_message("elongation at break %.4f mm (toe compensated), expected about %.4f mm\n", elong_mm, expect_mm);
+    assert_true(run.console.results[PROTO_RES_ELONGATION_AT_BREAK].quality & PROTO_QUALITY_TOE);
     assert_rel(elong_mm, expect_mm, 0.005);
     run_close(&run);
 }

@@ -9,7 +9,9 @@
  * reference with the curve's known value within 1 % (ISO 527's modulus
  * accuracy). Further: the 128-bit helpers against __int128, the record's
  * bound over a ten-minute test, too few points, noise that must not make a
- * yield, and the method parameters refused. */
+ * yield, the method parameters refused, a brittle fall over many readings
+ * (no yield, the break point where it starts) and the default toe
+ * compensation (where a toe is detected). */
 #include <setjmp.h>                 /* for cmocka.h */
 #include <stdarg.h>                 /* for cmocka.h */
 #include <stddef.h>                 /* for cmocka.h */
@@ -284,6 +286,53 @@ static void test_brittle_fall_is_no_yield(void **state)
     }
 }
 
+/* The default toe_compensation (2: where a toe is detected). The 0.2 mm toe
+ * reaches into the ISO window (the straight run starts after 0.05 %, its
+ * line meets zero force right of the curve's start): compensated, and said
+ * so: TOE on toe_offset (detected) and on what is measured from its zero.
+ * The linear curve has no toe: nothing compensated, no TOE anywhere. With
+ * toe_compensation=0 the toe is still reported as detected, not compensated. */
+static void test_toe_compensated_when_detected(void **state)
+{
+    (void)state;
+    static analysis_t a;
+    samples_t s;
+    analysis_cfg_t cfg = method();
+    cfg.toe_compensation = param_table[PARAM_TOE_COMPENSATION].def;
+    pull(&a, &cfg, toe, V_NM, 10900, 0.3, 20000, &s);
+    ref_t r = reference(&s, &cfg);
+    print_message("default, 0.2 mm toe: chord %d kPa, toe offset %d nm (quality 0x%02x), strain at break %.4f %%\n",
+                  a.res[PROTO_RES_MODULUS_CHORD].value, a.res[PROTO_RES_TOE_OFFSET].value,
+                  a.res[PROTO_RES_TOE_OFFSET].quality, a.res[PROTO_RES_STRAIN_AT_BREAK].value * 1e-4);
+    assert_true(r.toe_detected && r.compensated);
+    assert_true(a.res[PROTO_RES_TOE_OFFSET].quality & PROTO_QUALITY_TOE);
+    assert_rel(value(a.res, PROTO_RES_TOE_OFFSET), r.toe_nm, FW_REL);
+    check_modulus(a.res, &r, 75000);
+    check_break(a.res, &r, 10900 / 0.015);
+    const int from_zero[] = { PROTO_RES_MODULUS, PROTO_RES_MODULUS_CHORD, PROTO_RES_MODULUS_REGRESSION,
+                              PROTO_RES_STRAIN_AT_BREAK, PROTO_RES_ELONGATION_AT_BREAK, PROTO_RES_ELONGATION_AT_PEAK };
+    for (int i = 0; i < 6; i++)
+        assert_true(a.res[from_zero[i]].quality & PROTO_QUALITY_TOE);
+    samples_free(&s);
+
+    pull(&a, &cfg, linear, V_NM, 10900, 0.3, 20000, &s);
+    r = reference(&s, &cfg);
+    assert_false(r.toe_detected);
+    check_modulus(a.res, &r, 75000);
+    check_break(a.res, &r, 10900 / 0.015);
+    for (int i = 0; i < PROTO_RES_COUNT; i++)
+        assert_int_equal(a.res[i].quality & PROTO_QUALITY_TOE, 0);
+    samples_free(&s);
+
+    cfg.toe_compensation = 0;
+    pull(&a, &cfg, toe, V_NM, 10900, 0.3, 20000, &s);
+    assert_true(a.res[PROTO_RES_TOE_OFFSET].quality & PROTO_QUALITY_TOE); /* detected ... */
+    assert_int_equal(a.res[PROTO_RES_STRAIN_AT_BREAK].quality & PROTO_QUALITY_TOE, 0); /* ... not compensated */
+    assert_int_equal(a.res[PROTO_RES_MODULUS_CHORD].quality & PROTO_QUALITY_TOE, 0);
+    assert_true(value(a.res, PROTO_RES_MODULUS_CHORD) < 0.5 * 75000);
+    samples_free(&s);
+}
+
 /* Ten minutes at 5 mm/min (600 000 samples): the record stays 256 points, its
  * head still resolves the modulus window and the results still agree. */
 static void test_record_bounded_over_a_long_test(void **state)
@@ -454,7 +503,7 @@ static void test_method_parameters_refused(void **state)
     struct { param_id_t id; int32_t v; uint32_t abort; } bad[] = {
         { PARAM_MODULUS_METHOD, 5, PROTO_SDO_ABORT_RANGE_HIGH },
         { PARAM_MODULUS_METHOD, 0, PROTO_SDO_ABORT_RANGE_LOW },
-        { PARAM_TOE_COMPENSATION, 2, PROTO_SDO_ABORT_RANGE_HIGH },
+        { PARAM_TOE_COMPENSATION, 3, PROTO_SDO_ABORT_RANGE_HIGH },
         { PARAM_YIELD_DIP_PCT_X100, 0, PROTO_SDO_ABORT_RANGE_LOW },
         { PARAM_MODULUS_STRAIN_HI_PPM, 500001, PROTO_SDO_ABORT_RANGE_HIGH },
         { PARAM_YIELD_OFFSET_PPM, -1, PROTO_SDO_ABORT_RANGE_LOW },
@@ -512,7 +561,9 @@ int main(void)
         cmocka_unit_test(test_fit_line_frames),
         cmocka_unit_test(test_method_parameters_refused),
         cmocka_unit_test(test_start_refused_with_crossed_windows),
-        cmocka_unit_test(test_brittle_fall_is_no_yield), /* last: the noise of the tests before stays as it was */
+        /* last: the noise of the tests before stays as it was */
+        cmocka_unit_test(test_brittle_fall_is_no_yield),
+        cmocka_unit_test(test_toe_compensated_when_detected),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
