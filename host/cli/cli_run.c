@@ -22,7 +22,7 @@ static void usage(FILE *out)
             "Runs controller, plant and console in lockstep on the in-process CAN bus until\n"
             "the specimen breaks and the crosshead is back, and writes into DIR (default out):\n"
             "  curve.csv    one row per telemetry sample: time, position, extension, force,\n"
-            "               stress, strain, state (units in the header)\n"
+            "               stress, strain (from the results' zero), state (units in the header)\n"
             "  results.csv  name,value,unit,method,valid,note\n"
             "  report.txt   the results for a person\n"
             "  can.log      every frame of the run, candump -l format\n"

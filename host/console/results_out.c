@@ -49,6 +49,13 @@ static bool toe_compensated(const console_t *c)
     return has_bits(c, PROTO_RES_ELONGATION_AT_BREAK, PROTO_QUALITY_TOE);
 }
 
+double results_strain_zero_mm(const console_t *c)
+{
+    if (!toe_compensated(c) || !has_bits(c, PROTO_RES_TOE_OFFSET, 0))
+        return 0.0;
+    return c->results[PROTO_RES_TOE_OFFSET].value * 1e-6; /* ToeOffset: nm, the DBC's factor 0.000001 mm */
+}
+
 /* A modulus read in the strain window: inside a detected toe unless compensated. */
 static bool reads_strain_window(const proto_result_t *r)
 {

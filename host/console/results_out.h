@@ -10,6 +10,13 @@
  * own factor and unit from the protocol table, so there is one definition. */
 double result_value(const proto_result_t *r, const char **unit, int *decimals);
 
+/* The zero of the strains, mm from the end of the preload: the toe offset
+ * where the firmware measured them from it (TOE on elongation_at_break:
+ * toe_compensation 1, or 2 and a toe detected), else 0. curve.csv's strain
+ * column takes it, so curve and results share one definition of strain
+ * (docs/analysis.md, "Stress and strain"). */
+double results_strain_zero_mm(const console_t *c);
+
 /* name,value,unit,method,valid,note - one row per result of the set. */
 void results_write_csv(FILE *fp, const console_t *c);
 /* A human-readable summary of the test; notes (may be NULL): lines about the

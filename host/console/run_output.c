@@ -1,6 +1,7 @@
 /* run_output.c - the files a test leaves (see run_output.h). */
 #include "run_output.h"
-#include <errno.h>            /* errno */
+#include <errno.h>            /* errno, ENOMEM */
+#include <stdlib.h>           /* realloc, free */
 #include "results_out.h"      /* results_write_csv, results_write_report */
 #include "proto/proto_text.h" /* proto_*_name */
 
@@ -31,6 +32,24 @@ int run_output_open(run_output_t *o, const char *dir, const settings_t *s)
 void run_output_sample(void *ctx, const console_sample_t *sample)
 {
     run_output_t *o = ctx;
+    if (o->rows_lost)
+        return;
+    if (o->rows_n == o->rows_cap) {
+        size_t cap = o->rows_cap ? 2 * o->rows_cap : 8192;
+        console_sample_t *p = realloc(o->rows, cap * sizeof *p);
+        if (!p) {
+            o->rows_lost = true;
+            return;
+        }
+        o->rows = p;
+        o->rows_cap = cap;
+    }
+    o->rows[o->rows_n++] = *sample;
+}
+
+/* One curve row (run_output.h has the columns' definitions). */
+static void write_row(run_output_t *o, const console_sample_t *sample, double zero_mm)
+{
     csv_out_t *w = &o->curve_csv;
     /* decimals: ms, nm, mN, and what those resolve in stress and strain */
     csv_out_num(w, "%.3f", sample->time_s);
@@ -38,9 +57,16 @@ void run_output_sample(void *ctx, const console_sample_t *sample)
     csv_out_num(w, "%.6f", sample->extension_mm);
     csv_out_num(w, "%.3f", sample->force_n);
     csv_out_num(w, "%.6f", sample->force_n / o->area_mm2);
-    csv_out_num(w, "%.5f", 100.0 * sample->extension_mm / o->gauge_mm);
+    csv_out_num(w, "%.5f", 100.0 * (sample->extension_mm - zero_mm) / o->gauge_mm);
     csv_out_text(w, proto_state_name(sample->state));
     csv_out_end_row(w);
+}
+
+static void free_rows(run_output_t *o)
+{
+    free(o->rows);
+    o->rows = NULL;
+    o->rows_n = o->rows_cap = 0;
 }
 
 FILE *run_output_log(const run_output_t *o)
@@ -51,6 +77,15 @@ FILE *run_output_log(const run_output_t *o)
 int run_output_finish(run_output_t *o, const console_t *c, const settings_t *s, const char *specimen,
                       unsigned long long seed, double machine_time_s, const char *notes)
 {
+    if (o->rows_lost) {
+        run_output_discard(o);
+        errno = ENOMEM;
+        return -1;
+    }
+    double zero_mm = results_strain_zero_mm(c);
+    for (size_t i = 0; i < o->rows_n; i++)
+        write_row(o, &o->rows[i], zero_mm);
+    free_rows(o);
     results_write_csv(o->results.fp, c);
     results_write_report(o->report.fp, c, s, specimen, seed, machine_time_s, notes);
     outfile_t *files[] = { &o->curve, &o->results, &o->report, &o->log };
@@ -69,6 +104,7 @@ int run_output_finish(run_output_t *o, const console_t *c, const settings_t *s, 
 
 void run_output_discard(run_output_t *o)
 {
+    free_rows(o);
     outfile_discard(&o->curve);
     outfile_discard(&o->results);
     outfile_discard(&o->report);

@@ -88,6 +88,22 @@ else
     echo "skip: log2asc (can-utils) not installed"
 fi
 
+# curve.csv and results.csv: one definition of stress and strain (docs/analysis.md):
+# stress = force / neck section, strain = (extension - zero) / gauge length, the
+# zero being toe_offset where the strains are toe-compensated (the default
+# grips' toe on a 100 N cell: compensated by default)
+check "elastic run, 100 N cell" $T run --quiet --no-plot --specimen elastic --set load_cell_capacity_n=100 --out "$tmp/t"
+res() { awk -F, -v k="$1" '$1 == k { print $2 }' "$tmp/t/results.csv"; }
+zero=$(res toe_offset); sab=$(res strain_at_break); eab=$(res elongation_at_break)
+check "the run's strains are toe-compensated" grep -q '^strain_at_break,.*toe compensated' "$tmp/t/results.csv"
+check "curve.csv strain_pct = (extension_mm - toe_offset) / 50 mm, every row" awk -F, -v z="$zero" \
+    'NR > 1 { d = $6 - 100 * ($3 - z) / 50; if (d > 6e-6 || d < -6e-6) bad++ } END { exit bad > 0 }' "$tmp/t/curve.csv"
+check "curve.csv stress_mpa = force_n / 10 mm^2, every row" awk -F, \
+    'NR > 1 { d = $5 - $4 / 10; if (d > 6e-7 || d < -6e-7) bad++ } END { exit bad > 0 }' "$tmp/t/curve.csv"
+check "curve.csv at the break point: results.csv's strain_at_break" awk -F, -v z="$zero" -v e="$eab" -v s="$sab" \
+    'NR > 1 && $7 == "pull" && $3 <= e + z + 1e-9 { last = $6 } END { d = s - last; exit !(d >= -1e-4 && d < 5e-4) }' \
+    "$tmp/t/curve.csv"
+
 # a fault: outputs still written, exit 1, the EMCY named
 $T run --quiet --no-plot --set fault_estop_at_s=2 --out "$tmp/f" 2>"$tmp/f.err"
 rc=$?
