@@ -4,24 +4,36 @@
  * of the pull, analysis_finish() at the break (docs/analysis.md has the whole
  * story, with the standards' clauses and the figures).
  *
- * Per tick (analysis_sample, about 120 host instructions): the peak (largest
- * filtered force), a 16-sample history for the break point, the yield search
+ * Per tick (analysis_sample, about 140 host instructions): the peak (largest
+ * filtered force), a 16-sample history, the fall in progress (where the break
+ * point is when the break is seen), the yield search
  * (first local maximum of the filtered force followed by a dip of
  * YIELD_DIP_PCT_X100 of it and of ten times its noise, armed above
  * BREAK_ACTIVATION_MN) and the
  * decimated record (record.h: 256 points, 2 KiB, any length of test; the
- * sample leaving the history goes into it, so it never holds a sample after
- * the break point).
+ * sample leaving the history goes into it, so it holds a sample after the
+ * break point only when the fall took longer than the history, and those
+ * points are left off the curve at the break).
  *
  * At the break (analysis_finish, bounded by the record's 256 points), in
  * this order:
- *  1. the break point: the sample before the largest one-reading fall of the
- *     raw force in the history (the last one the specimen carried whole); the
- *     history up to it goes into the record;
+ *  1. the break point, the last sample the specimen carried whole: the sample
+ *     before the fall in progress (readings in a row in which the filtered
+ *     force fell by more than 4 sigma of its reading-to-reading noise, however
+ *     many: a fracture may take tens of readings); where none is in progress
+ *     (a slow decline), the sample before the largest one-reading fall of the
+ *     raw force in the history. The history up to it goes into the record;
+ *     record points holding later samples (a fall longer than the history)
+ *     are left off the curve every method reads;
  *  2. the auto segment (modulus.h) up to the peak (or the local-maximum
  *     yield); its line extended to zero force is the toe offset (ASTM D638
- *     X1). With TOE_COMPENSATION the strains are measured from there and the
- *     curve below the segment is replaced by that line;
+ *     X1). A toe is detected when that straight run starts after the strain
+ *     window's lower end (chord and regression would read the toe) and the
+ *     toe offset is positive (the curve reached the preload before its
+ *     linear part would: slack the preload did not take up); TOE on the toe
+ *     offset says so. With TOE_COMPENSATION 1, or 2 (the default) and a toe
+ *     detected, the strains are measured from the toe offset and the curve
+ *     below the segment is replaced by that line;
  *  3. chord and regression between MODULUS_STRAIN_LO/HI_PPM of strain (from
  *     the zero), the force window between MODULUS_FORCE_LO/HI_MN;
  *     MODULUS_METHOD picks the one reported as the modulus;
@@ -38,7 +50,8 @@
  * system only above a lower limit), and on a modulus whose window starts
  * there; CROSSHEAD on strain, elongation and modulus (grip travel, not an
  * extensometer), COMPLIANCE with it when FRAME_COMPLIANCE is subtracted; TOE
- * on what is measured from the compensated zero; FEW_POINTS (not valid) on a
+ * on what is measured from the compensated zero, and on the toe offset when a
+ * toe was detected (compensated or not); FEW_POINTS (not valid) on a
  * method whose window held fewer than MOD_MIN_POINTS record points. */
 #ifndef ANALYSIS_H
 #define ANALYSIS_H
@@ -55,6 +68,7 @@
 #define ANALYSIS_YIELD_NOISE_FACTOR 2  /* a yield dip is at least 2 mean |2nd differences| (11 sigma filtered) */
 #define ANALYSIS_NOISE_SAMPLES_MAX (1U << 24) /* the noise estimate stops growing here (sums < 2^58) */
 #define ANALYSIS_BAND_SIGMAS 4 /* a point within 4 sigma of its noise is on a straight run */
+#define ANALYSIS_FALL_MIN_MN 1 /* a falling reading falls by more than this (the filtered force's rounding) */
 
 /* MODULUS_METHOD: which method the MODULUS result reports */
 typedef enum {
@@ -63,6 +77,14 @@ typedef enum {
     ANALYSIS_MODULUS_AUTO_SEGMENT = 3,
     ANALYSIS_MODULUS_FORCE_WINDOW = 4,
 } analysis_modulus_method_t;
+
+/* TOE_COMPENSATION: when the strains count from the toe-compensated zero */
+typedef enum {
+    ANALYSIS_TOE_OFF = 0,      /* never: from the end of the preload (ISO 527) */
+    ANALYSIS_TOE_ALWAYS = 1,   /* always (ASTM D638 X1) */
+    ANALYSIS_TOE_DETECTED = 2, /* where a toe is detected: the straight run starts after the strain window's
+                                  lower end, and its line meets zero force after the preload's end */
+} analysis_toe_t;
 
 /* The test method's consistency, checked when a test starts. */
 typedef enum {
@@ -83,7 +105,7 @@ typedef struct {
     uint8_t modulus_method;       /* analysis_modulus_method_t */
     int32_t strain_lo_ppm, strain_hi_ppm;
     int32_t force_lo_mN, force_hi_mN;
-    bool toe_compensation;
+    uint8_t toe_compensation;     /* analysis_toe_t */
     int32_t yield_dip_pct_x100;
     int32_t yield_offset_ppm;
 } analysis_cfg_t;
@@ -121,8 +143,14 @@ typedef struct {
     uint32_t yield_tick;       /* the sample that completed the dip */
     int64_t noise_sum_mN;      /* sum of |second difference| of the raw force ... */
     uint32_t noise_n;          /* ... over this many samples */
+    /* the fall in progress: readings in a row in which the filtered force fell
+     * by more than its noise (analysis.c, fall_track) */
+    bool falling;
+    uint32_t fall_index;       /* the sample before its first reading: its index (= its record sample) ... */
+    analysis_sample_t fall_from; /* ... and the sample */
     /* what analysis_finish found (for the tests and the view) */
     uint32_t break_tick;
+    bool toe_detected;         /* the toe reaches into the modulus strain window (ANALYSIS_TOE_DETECTED) */
     int32_t zero_nm;           /* strains are measured from here: 0 or the toe offset */
     mod_result_t auto_seg, chord, regression, force_window;
     analysis_result_t res[PROTO_RES_COUNT];

@@ -9,8 +9,10 @@
  * double-precision code of analysis_ref.h: every result within 0.1 % of it,
  * and it within 1 % of the curve's known value. Then the elastic specimen
  * with a 0.2 mm grip toe: compensated, modulus and strain within 1 % of the
- * toe-free machine's. And what must be refused: bad CSV files (the error
- * names the line), out-of-range and crossed method parameters. */
+ * toe-free machine's; a default run (the default grips' toe compensated by
+ * default); a brittle fall over 30 readings. And what must be refused: bad
+ * CSV files (the error names the line), out-of-range and crossed method
+ * parameters. */
 #include <stdarg.h>              /* cmocka */
 #include <stddef.h>              /* cmocka */
 #include <setjmp.h>              /* cmocka */
@@ -71,7 +73,7 @@ static analysis_cfg_t method_of(const settings_t *s)
         .activation_mN = s->fw[PARAM_BREAK_ACTIVATION_MN], .modulus_method = (uint8_t)s->fw[PARAM_MODULUS_METHOD],
         .strain_lo_ppm = s->fw[PARAM_MODULUS_STRAIN_LO_PPM], .strain_hi_ppm = s->fw[PARAM_MODULUS_STRAIN_HI_PPM],
         .force_lo_mN = s->fw[PARAM_MODULUS_FORCE_LO_MN], .force_hi_mN = s->fw[PARAM_MODULUS_FORCE_HI_MN],
-        .toe_compensation = s->fw[PARAM_TOE_COMPENSATION] != 0,
+        .toe_compensation = (uint8_t)s->fw[PARAM_TOE_COMPENSATION],
         .yield_dip_pct_x100 = s->fw[PARAM_YIELD_DIP_PCT_X100], .yield_offset_ppm = s->fw[PARAM_YIELD_OFFSET_PPM],
     };
 }
@@ -220,6 +222,47 @@ static void test_toe_curve_compensated(void **state)
     run_close(&run);
 }
 
+/* A brittle specimen whose fracture takes 2.5 um (30 ms at 5 mm/min): the
+ * linear curve to 10.896 N at 726.4 um, then straight down to zero. No yield
+ * (the fall is no dip after a maximum), and the break point is where the fall
+ * starts: force at break the peak's, elongation at break the peak's. */
+static void test_brittle_fall_through_the_machine(void **state)
+{
+    (void)state;
+    static run_config_t cfg;
+    static machine_t m;
+    strcpy(csv_path, "/tmp/test_analysis_XXXXXX");
+    int fd = mkstemp(csv_path);
+    assert_true(fd >= 0);
+    FILE *fp = fdopen(fd, "w");
+    fprintf(fp, "elongation_mm,force_n\n");
+    for (double u = 0; u < 726000 + 0.5; u += 1000)
+        fprintf(fp, "%.6f,%.9f\n", u * 1e-6, linear(u) * 1e-3);
+    fprintf(fp, "0.726400,10.896\n0.728900,0\n");
+    fclose(fp);
+    csv_config(&cfg, csv_path);
+    run_machine(&cfg, &m);
+    unlink(csv_path);
+    /* the truth up to the last sample before the fall */
+    while (m.s.n > 0 && m.s.x[m.s.n - 1] + m.zero_nm > 726400)
+        m.s.n--;
+    analysis_cfg_t ac = method_of(&run.cfg.settings);
+    ref_t r = reference(&m.s, &ac);
+    print_message("yield %s (%s), force at break %.3f N (peak %.3f N), elongation at break %.0f nm (ref %.0f)\n",
+                  m.res[PROTO_RES_YIELD_STRESS].quality & PROTO_QUALITY_VALID ? "valid" : "none",
+                  proto_method_name(m.res[PROTO_RES_YIELD_STRESS].method),
+                  m.res[PROTO_RES_FORCE_AT_BREAK].value * 1e-3, m.res[PROTO_RES_PEAK_FORCE].value * 1e-3,
+                  (double)m.res[PROTO_RES_ELONGATION_AT_BREAK].value, r.break_nm);
+    assert_false(r.yield);
+    assert_int_equal(m.res[PROTO_RES_YIELD_STRESS].quality & PROTO_QUALITY_VALID, 0);
+    assert_int_equal(m.res[PROTO_RES_YIELD_STRESS].method, PROTO_METHOD_OFFSET);
+    check_modulus(m.res, &r, 75000);
+    check_break(m.res, &r, 726400 - m.zero_nm);
+    assert_rel(value(m.res, PROTO_RES_FORCE_AT_BREAK), m.s.ff[m.s.n - 1], FW_REL);
+    samples_free(&m.s);
+    run_close(&run);
+}
+
 /* ---- the elastic specimen with a 0.2 mm grip toe ----------------------------------- */
 static void elastic(double toe_mm, bool compensate, machine_t *m)
 {
@@ -275,6 +318,45 @@ static void test_grip_toe_compensated(void **state)
     samples_free(&free_.s);
     samples_free(&toe_.s);
     samples_free(&raw.s);
+}
+
+/* A default run on a 100 N cell: the elastic specimen at its default 60 MPa,
+ * the default grips' 0.05 mm toe (0.3 N seat force, above the 0.1 N
+ * preload). The toe reaches into the ISO window, so the default
+ * toe_compensation (2) compensates it and says so (TOE on toe_offset and on
+ * the moduli and strains): the modulus is the specimen's stiffness as a
+ * modulus over the gauge length and the neck (73.84 MPa: the dumb-bell's
+ * wider ends are stiffer than the neck, which crosshead travel cannot tell
+ * apart; 60 MPa would need an extensometer on the neck) within 1 %. */
+static void test_default_run_toe_compensated(void **state)
+{
+    (void)state;
+    static run_config_t cfg;
+    static machine_t m;
+    run_config_defaults(&cfg);
+    strcpy(cfg.specimen, "elastic");
+    set(&cfg, "load_cell_capacity_n=100");
+    run_machine(&cfg, &m);
+    dumbbell_t g = settings_geometry(&run.cfg.settings);
+    double k_n_per_m = 1.0 / dumbbell_compliance(&g, run.cfg.settings.hp.v[HPARAM_SPECIMEN_MODULUS_MPA] * 1e6);
+    double known_kpa = kpa(k_n_per_m * 1e-6);
+    analysis_cfg_t ac = method_of(&run.cfg.settings);
+    ref_t r = reference(&m.s, &ac);
+    print_message("default run: modulus %.3f MPa (%s, quality 0x%02x), specimen %.3f MPa, toe offset %.4f mm "
+                  "(quality 0x%02x)\n",
+                  m.res[PROTO_RES_MODULUS].value * 1e-3, proto_method_name(m.res[PROTO_RES_MODULUS].method),
+                  m.res[PROTO_RES_MODULUS].quality, known_kpa * 1e-3, m.res[PROTO_RES_TOE_OFFSET].value * 1e-6,
+                  m.res[PROTO_RES_TOE_OFFSET].quality);
+    assert_int_equal(m.res[PROTO_RES_MODULUS].method, PROTO_METHOD_CHORD);
+    assert_rel(value(m.res, PROTO_RES_MODULUS), known_kpa, 0.01);
+    assert_true(r.toe_detected);
+    check_modulus(m.res, &r, known_kpa);
+    check_break(m.res, &r, value(m.res, PROTO_RES_FORCE_AT_BREAK) * 1e-3 / k_n_per_m * 1e9);
+    assert_true(m.res[PROTO_RES_TOE_OFFSET].quality & PROTO_QUALITY_TOE);
+    assert_true(m.res[PROTO_RES_MODULUS].quality & PROTO_QUALITY_TOE);
+    assert_true(m.res[PROTO_RES_STRAIN_AT_BREAK].quality & PROTO_QUALITY_TOE);
+    samples_free(&m.s);
+    run_close(&run);
 }
 
 /* RESULTS after the test: the same set again, every index once. */
@@ -346,7 +428,7 @@ static void test_method_parameters_refused(void **state)
     static run_config_t cfg;
     char err[512];
     run_config_defaults(&cfg);
-    const char *bad[] = { "modulus_method=5", "modulus_method=0", "toe_compensation=2", "yield_dip_pct=0",
+    const char *bad[] = { "modulus_method=5", "modulus_method=0", "toe_compensation=3", "yield_dip_pct=0",
                           "modulus_strain_hi_pct=60", "yield_offset_pct=0.00001", "modulus_strain_lo_pct=-1" };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         assert_int_equal(settings_assign(&cfg.settings, bad[i], err, sizeof err), -1);
@@ -369,7 +451,9 @@ int main(void)
         cmocka_unit_test(test_bilinear_with_a_yield_dip),
         cmocka_unit_test(test_bilinear_offset_yield),
         cmocka_unit_test(test_toe_curve_compensated),
+        cmocka_unit_test(test_brittle_fall_through_the_machine),
         cmocka_unit_test(test_grip_toe_compensated),
+        cmocka_unit_test(test_default_run_toe_compensated),
         cmocka_unit_test(test_results_on_request),
         cmocka_unit_test(test_bad_csv_curves),
         cmocka_unit_test(test_method_parameters_refused),

@@ -98,6 +98,10 @@ check "results header" sh -c "head -1 '$tmp/a/results.csv' | grep -qx 'name,valu
 check "peak_force in N, valid" grep -qE '^peak_force,[0-9]+\.[0-9]{3},N,maximum,1,' "$tmp/a/results.csv"
 check "tensile_strength in MPa, valid" grep -qE '^tensile_strength,[01]\.[0-9]{6},MPa,peak_over_area,1,' \
     "$tmp/a/results.csv"
+# the default grips' toe reaches into the ISO window: compensated by default, and said so
+check "report: a toe detected, compensated" grep -q "^toe  *toe compensation where a toe reaches into the modulus window (ASTM D638): a toe detected, compensated (strains from 0\.0[0-9]* mm)$" "$tmp/a/report.txt"
+check "results: the modulus toe compensated" grep -qE '^modulus,7[0-9]\.[0-9]{3},MPa,chord,1,.*toe compensated: from the corrected zero$' "$tmp/a/results.csv"
+check "results: toe_offset is the zero" grep -qE '^toe_offset,0\.0[0-9]{5},mm,toe,1,".*a toe in the modulus window: compensated, the zero of every strain"$' "$tmp/a/results.csv"
 check "can.log is candump -l" sh -c \
     "! grep -vE '^\([0-9]{10}\.[0-9]{6}\) vcan0 [0-9A-F]{3}#([0-9A-F]{2}){0,8}$' '$tmp/a/can.log' | grep -q ."
 check "can.log starts with the controller's boot-up" sh -c "head -1 '$tmp/a/can.log' | grep -q ' 701#00$'"
@@ -106,6 +110,22 @@ if command -v log2asc >/dev/null 2>&1; then
 else
     echo "skip: log2asc (can-utils) not installed"
 fi
+
+# curve.csv and results.csv: one definition of stress and strain (docs/analysis.md):
+# stress = force / neck section, strain = (extension - zero) / gauge length, the
+# zero being toe_offset where the strains are toe-compensated (the default
+# grips' toe on a 100 N cell: compensated by default)
+check "elastic run, 100 N cell" $T run --quiet --no-plot --specimen elastic --set load_cell_capacity_n=100 --out "$tmp/t"
+res() { awk -F, -v k="$1" '$1 == k { print $2 }' "$tmp/t/results.csv"; }
+zero=$(res toe_offset); sab=$(res strain_at_break); eab=$(res elongation_at_break)
+check "the run's strains are toe-compensated" grep -q '^strain_at_break,.*toe compensated' "$tmp/t/results.csv"
+check "curve.csv strain_pct = (extension_mm - toe_offset) / 50 mm, every row" awk -F, -v z="$zero" \
+    'NR > 1 { d = $6 - 100 * ($3 - z) / 50; if (d > 6e-6 || d < -6e-6) bad++ } END { exit bad > 0 }' "$tmp/t/curve.csv"
+check "curve.csv stress_mpa = force_n / 10 mm^2, every row" awk -F, \
+    'NR > 1 { d = $5 - $4 / 10; if (d > 6e-7 || d < -6e-7) bad++ } END { exit bad > 0 }' "$tmp/t/curve.csv"
+check "curve.csv at the break point: results.csv's strain_at_break" awk -F, -v z="$zero" -v e="$eab" -v s="$sab" \
+    'NR > 1 && $7 == "pull" && $3 <= e + z + 1e-9 { last = $6 } END { d = s - last; exit !(d >= -1e-4 && d < 5e-4) }' \
+    "$tmp/t/curve.csv"
 
 # a fault: outputs still written, exit 1, the EMCY named
 $T run --quiet --no-plot --set fault_estop_at_s=2 --out "$tmp/f" 2>"$tmp/f.err"

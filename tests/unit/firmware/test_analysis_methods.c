@@ -9,7 +9,9 @@
  * reference with the curve's known value within 1 % (ISO 527's modulus
  * accuracy). Further: the 128-bit helpers against __int128, the record's
  * bound over a ten-minute test, too few points, noise that must not make a
- * yield, and the method parameters refused. */
+ * yield, the method parameters refused, a brittle fall over many readings
+ * (no yield, the break point where it starts) and the default toe
+ * compensation (where a toe is detected). */
 #include <setjmp.h>                 /* for cmocka.h */
 #include <stdarg.h>                 /* for cmocka.h */
 #include <stddef.h>                 /* for cmocka.h */
@@ -84,6 +86,67 @@ static void pull(analysis_t *a, const analysis_cfg_t *cfg, curve_fn F, double v_
             break;
     }
     analysis_finish(a, PROTO_METHOD_BREAK_SHARP);
+}
+
+/* A brittle fracture that takes time: the curve F up to the last whole sample
+ * (where it passes break_mN), then a straight fall to zero over fall_nm of
+ * extension, sampled on until the sequence would see the break
+ * (firmware/sequence.c, at the defaults: armed above the activation force,
+ * the filtered force below 50 % of its peak, or a fall of more than 5 % of
+ * the peak between two readings). s holds the samples up to the last whole
+ * one, as pull() gives them. */
+static void pull_fall(analysis_t *a, const analysis_cfg_t *cfg, curve_fn F, double v_nm, double break_mN,
+                      double fall_nm, double noise_mN, int n_max, samples_t *s)
+{
+    analysis_init(a, cfg);
+    analysis_begin(a, 0);
+    s->x = malloc(sizeof(double) * (size_t)n_max);
+    s->f = malloc(sizeof(double) * (size_t)n_max);
+    s->ff = malloc(sizeof(double) * (size_t)n_max);
+    int32_t ring[8] = { 0 };
+    int fill = 0, pos = 0;
+    int64_t sum = 0;
+    int32_t peak = INT32_MIN, last = 0;
+    bool armed = false;
+    double x_b = -1, f_b = 0; /* where the fall starts, and its force */
+    s->n = 0;
+    for (int i = 0; i < n_max; i++) {
+        double x = v_nm * i, fx;
+        if (x_b < 0 && F(x) >= break_mN) {
+            x_b = x; /* this sample is the last whole one */
+            f_b = F(x);
+            s->n = i + 1;
+        }
+        fx = x_b < 0 || x == x_b ? F(x) : (x - x_b >= fall_nm ? 0.0 : f_b * (1 - (x - x_b) / fall_nm));
+        int32_t raw = (int32_t)llround(fx + noise_mN * gauss());
+        if (fill == 8)
+            sum -= ring[pos];
+        else
+            fill++;
+        ring[pos] = raw;
+        sum += raw;
+        pos = (pos + 1) % 8;
+        int32_t filt = (int32_t)llround((double)sum / fill);
+        if (s->n == 0 || i < s->n) {
+            s->x[i] = llround(x);
+            s->f[i] = raw;
+            s->ff[i] = filt;
+        }
+        analysis_sample_t smp = { .tick = (uint32_t)i, .force_mN = raw, .force_filt_mN = filt,
+                                  .position_nm = (int32_t)llround(x), .extension_nm = (int32_t)llround(x) };
+        analysis_sample(a, &smp);
+        /* the sequence's break check on the same sample */
+        peak = i == 0 || filt > peak ? filt : peak;
+        armed = armed || filt > cfg->activation_mN;
+        bool drop = (int64_t)filt * 100 < (int64_t)peak * 50;
+        bool sharp = i > 0 && ((int64_t)last - filt) * 100 > (int64_t)peak * 5;
+        last = filt;
+        if (armed && (drop || sharp)) {
+            analysis_finish(a, drop ? PROTO_METHOD_BREAK_DROP : PROTO_METHOD_BREAK_SHARP);
+            return;
+        }
+    }
+    fail_msg("no break in %d samples", n_max);
 }
 
 /* ---- the curves -------------------------------------------------------------------- */
@@ -179,6 +242,94 @@ static void test_toe_compensation(void **state)
     assert_true(value(a.res, PROTO_RES_MODULUS_CHORD) < 0.5 * 75000);
     assert_true(value(a.res, PROTO_RES_STRAIN_AT_BREAK) > 1.2 * (10900 / 0.015) / L0_UM * 1e3);
     assert_false(a.res[PROTO_RES_STRAIN_AT_BREAK].quality & PROTO_QUALITY_TOE);
+    samples_free(&s);
+}
+
+/* A linear curve to 10.896 N that falls to zero over 2.5 um (30 readings at
+ * 5 mm/min): the fall is the fracture, not the dip after a maximum (ISO 527
+ * reports no yield for a specimen that breaks without one), and the break
+ * point is where the fall starts, the last sample the specimen carried whole:
+ * its force is the peak's, not one from inside the fall. On the 100 N cell
+ * (0.3 mN) and with the 10 kN cell's 20 mN of noise; and a fall over 25 um
+ * (300 readings), so long that a few record points lie in it: the curve the
+ * methods read ends before them (else the offset line meets the fall). */
+static void test_brittle_fall_is_no_yield(void **state)
+{
+    (void)state;
+    static analysis_t a;
+    const struct { double noise_mN, fall_nm; int32_t capacity_N; } cases[] = {
+        { 0.3, 2500, 100 }, { 20.0, 2500, 10000 }, { 0.3, 25000, 100 },
+    };
+    for (int k = 0; k < 3; k++) {
+        samples_t s;
+        analysis_cfg_t cfg = method();
+        cfg.capacity_N = cases[k].capacity_N;
+        pull_fall(&a, &cfg, linear, V_NM, 10896, cases[k].fall_nm, cases[k].noise_mN, 20000, &s);
+        ref_t r = reference(&s, &cfg);
+        print_message("%.1f mN noise, fall %.1f um: yield %s (%s), force at break %d mN (last whole sample: "
+                      "filtered %.0f mN), peak %d mN; curve %u of %u record points\n",
+                      cases[k].noise_mN, cases[k].fall_nm * 1e-3,
+                      a.res[PROTO_RES_YIELD_STRESS].quality & PROTO_QUALITY_VALID ? "valid" : "none",
+                      proto_method_name(a.res[PROTO_RES_YIELD_STRESS].method),
+                      a.res[PROTO_RES_FORCE_AT_BREAK].value, s.ff[s.n - 1], a.res[PROTO_RES_PEAK_FORCE].value,
+                      rec_points_through(&a.rec, (uint32_t)s.n), a.rec.count);
+        assert_false(r.yield);
+        assert_int_equal(a.res[PROTO_RES_YIELD_STRESS].method, PROTO_METHOD_OFFSET);
+        assert_int_equal(a.res[PROTO_RES_YIELD_STRESS].quality & PROTO_QUALITY_VALID, 0);
+        assert_int_equal(a.res[PROTO_RES_FORCE_AT_YIELD].quality & PROTO_QUALITY_VALID, 0);
+        if (cases[k].noise_mN < 1) /* a chord end on the 10 kN cell carries 0.3 % of noise (test_noise_is_no_yield) */
+            check_modulus(a.res, &r, 75000);
+        check_break(a.res, &r, 10896 / 0.015);
+        assert_rel(value(a.res, PROTO_RES_FORCE_AT_BREAK), s.ff[s.n - 1], FW_REL);
+        assert_true(a.res[PROTO_RES_FORCE_AT_BREAK].value <= a.res[PROTO_RES_PEAK_FORCE].value);
+        samples_free(&s);
+    }
+}
+
+/* The default toe_compensation (2: where a toe is detected). The 0.2 mm toe
+ * reaches into the ISO window (the straight run starts after 0.05 %, its
+ * line meets zero force right of the curve's start): compensated, and said
+ * so: TOE on toe_offset (detected) and on what is measured from its zero.
+ * The linear curve has no toe: nothing compensated, no TOE anywhere. With
+ * toe_compensation=0 the toe is still reported as detected, not compensated. */
+static void test_toe_compensated_when_detected(void **state)
+{
+    (void)state;
+    static analysis_t a;
+    samples_t s;
+    analysis_cfg_t cfg = method();
+    cfg.toe_compensation = param_table[PARAM_TOE_COMPENSATION].def;
+    pull(&a, &cfg, toe, V_NM, 10900, 0.3, 20000, &s);
+    ref_t r = reference(&s, &cfg);
+    print_message("default, 0.2 mm toe: chord %d kPa, toe offset %d nm (quality 0x%02x), strain at break %.4f %%\n",
+                  a.res[PROTO_RES_MODULUS_CHORD].value, a.res[PROTO_RES_TOE_OFFSET].value,
+                  a.res[PROTO_RES_TOE_OFFSET].quality, a.res[PROTO_RES_STRAIN_AT_BREAK].value * 1e-4);
+    assert_true(r.toe_detected && r.compensated);
+    assert_true(a.res[PROTO_RES_TOE_OFFSET].quality & PROTO_QUALITY_TOE);
+    assert_rel(value(a.res, PROTO_RES_TOE_OFFSET), r.toe_nm, FW_REL);
+    check_modulus(a.res, &r, 75000);
+    check_break(a.res, &r, 10900 / 0.015);
+    const int from_zero[] = { PROTO_RES_MODULUS, PROTO_RES_MODULUS_CHORD, PROTO_RES_MODULUS_REGRESSION,
+                              PROTO_RES_STRAIN_AT_BREAK, PROTO_RES_ELONGATION_AT_BREAK, PROTO_RES_ELONGATION_AT_PEAK };
+    for (int i = 0; i < 6; i++)
+        assert_true(a.res[from_zero[i]].quality & PROTO_QUALITY_TOE);
+    samples_free(&s);
+
+    pull(&a, &cfg, linear, V_NM, 10900, 0.3, 20000, &s);
+    r = reference(&s, &cfg);
+    assert_false(r.toe_detected);
+    check_modulus(a.res, &r, 75000);
+    check_break(a.res, &r, 10900 / 0.015);
+    for (int i = 0; i < PROTO_RES_COUNT; i++)
+        assert_int_equal(a.res[i].quality & PROTO_QUALITY_TOE, 0);
+    samples_free(&s);
+
+    cfg.toe_compensation = 0;
+    pull(&a, &cfg, toe, V_NM, 10900, 0.3, 20000, &s);
+    assert_true(a.res[PROTO_RES_TOE_OFFSET].quality & PROTO_QUALITY_TOE); /* detected ... */
+    assert_int_equal(a.res[PROTO_RES_STRAIN_AT_BREAK].quality & PROTO_QUALITY_TOE, 0); /* ... not compensated */
+    assert_int_equal(a.res[PROTO_RES_MODULUS_CHORD].quality & PROTO_QUALITY_TOE, 0);
+    assert_true(value(a.res, PROTO_RES_MODULUS_CHORD) < 0.5 * 75000);
     samples_free(&s);
 }
 
@@ -352,7 +503,7 @@ static void test_method_parameters_refused(void **state)
     struct { param_id_t id; int32_t v; uint32_t abort; } bad[] = {
         { PARAM_MODULUS_METHOD, 5, PROTO_SDO_ABORT_RANGE_HIGH },
         { PARAM_MODULUS_METHOD, 0, PROTO_SDO_ABORT_RANGE_LOW },
-        { PARAM_TOE_COMPENSATION, 2, PROTO_SDO_ABORT_RANGE_HIGH },
+        { PARAM_TOE_COMPENSATION, 3, PROTO_SDO_ABORT_RANGE_HIGH },
         { PARAM_YIELD_DIP_PCT_X100, 0, PROTO_SDO_ABORT_RANGE_LOW },
         { PARAM_MODULUS_STRAIN_HI_PPM, 500001, PROTO_SDO_ABORT_RANGE_HIGH },
         { PARAM_YIELD_OFFSET_PPM, -1, PROTO_SDO_ABORT_RANGE_LOW },
@@ -410,6 +561,9 @@ int main(void)
         cmocka_unit_test(test_fit_line_frames),
         cmocka_unit_test(test_method_parameters_refused),
         cmocka_unit_test(test_start_refused_with_crossed_windows),
+        /* last: the noise of the tests before stays as it was */
+        cmocka_unit_test(test_brittle_fall_is_no_yield),
+        cmocka_unit_test(test_toe_compensated_when_detected),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
