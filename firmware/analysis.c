@@ -345,10 +345,11 @@ void analysis_finish(analysis_t *a, uint8_t break_method)
         y_mN = a->ymax_mN;
         yq = 0;
     } else if (sel->status == MOD_OK) {
-        int32_t y_force;
+        int32_t y_force = 0; /* unset where the offset line never crosses the curve */
         have_yield = mod_offset_crossing(&curve, &sel->line, strain_to_nm(L0, c->yield_offset_ppm), sel->x_start_nm,
                                          &y_nm, &y_force);
-        y_mN = rec_force_to_mN(&a->rec, y_force);
+        if (have_yield)
+            y_mN = rec_force_to_mN(&a->rec, y_force);
     }
     if (have_yield) {
         put(a, PROTO_RES_YIELD_STRESS, stress_Pa(a, y_mN), y_method, (uint8_t)(yq | force_quality(a, y_mN)));

@@ -19,6 +19,7 @@ fails=0
 memcheck() {
     name=$1; want=$2; shift 2
     valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
+        --show-leak-kinds=definite \
         --log-file="$tmp/$name.vg" "$T" run --quiet --no-plot --out "$tmp/$name" "$@" >/dev/null 2>"$tmp/$name.err"
     rc=$?
     if [ "$rc" -eq "$want" ] && [ ! -s "$tmp/$name.vg" ]; then

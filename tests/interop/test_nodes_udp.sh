@@ -7,6 +7,10 @@
 # python-can's CanutilsLogReader reads the console's can.log.
 # Takes about 12 s (real time). Skips (77) without a network namespace.
 set -u
+if nm "${TENSILE:-build/tensile}" 2>/dev/null | grep -q __asan_init; then
+    echo "test_nodes_udp: SKIP under make SAN=1: paced on the wall clock (or in a UML guest), and the sanitizers' slowdown is not the machine's"
+    exit 77
+fi
 cd "$(dirname "$0")/../.." || exit 1
 T=${TENSILE:-build/tensile}
 [ -x "$T" ] || { echo "test_nodes_udp: $T not built (make)"; exit 1; }

@@ -11,6 +11,10 @@
 # and the console then says it never saw the plant.
 # About 17 s (the test runs in real time: ~12 s). Skips (77) without a network namespace.
 set -u
+if nm "${TENSILE:-build/tensile}" 2>/dev/null | grep -q __asan_init; then
+    echo "test_nodes_udp_dem: SKIP under make SAN=1: paced on the wall clock (or in a UML guest), and the sanitizers' slowdown is not the machine's"
+    exit 77
+fi
 cd "$(dirname "$0")/../.." || exit 1
 T=${TENSILE:-build/tensile}
 [ -x "$T" ] || { echo "test_nodes_udp_dem: $T not built (make)"; exit 1; }

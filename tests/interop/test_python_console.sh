@@ -8,6 +8,10 @@
 # Before START it also downloads one parameter by SDO, laid out by the DBC.
 # About 12 s. Skips (77) without python3-can or a network namespace.
 set -u
+if nm "${TENSILE:-build/tensile}" 2>/dev/null | grep -q __asan_init; then
+    echo "test_python_console: SKIP under make SAN=1: paced on the wall clock (or in a UML guest), and the sanitizers' slowdown is not the machine's"
+    exit 77
+fi
 cd "$(dirname "$0")/../.." || exit 1
 T=${TENSILE:-build/tensile}
 PY=${TENSILE_PYTHON:-/usr/bin/python3}

@@ -12,6 +12,10 @@
 # About 50 s on a loaded 2-core host (the elastic test took 25-60 s). Skips
 # (77) where no guest can run.
 set -u
+if nm "${TENSILE:-build/tensile}" 2>/dev/null | grep -q __asan_init; then
+    echo "test_nodes_socketcan_uml: SKIP under make SAN=1: paced on the wall clock (or in a UML guest), and the sanitizers' slowdown is not the machine's"
+    exit 77
+fi
 cd "$(dirname "$0")/../.." || exit 1
 T=${TENSILE:-build/tensile}
 [ -x "$T" ] || { echo "test_nodes_socketcan_uml: $T not built (make)"; exit 1; }
