@@ -53,8 +53,8 @@ int dem_bonds_make(dem_t *d, uint64_t seed)
             double ms = kind == DEM_PAIRS_PBOND ? c->pb_tau_pa : c->sbond_n;
             if (c->strength_cov > 0.0) {
                 /* Normal scatter, floored so that no bond is born broken. */
-                double a = 1.0 + c->strength_cov * rng_gaussian(&rng);
-                double s = 1.0 + c->strength_cov * rng_gaussian(&rng);
+                double a = 1.0 + c->strength_cov * rng_normal_box_muller(&rng);
+                double s = 1.0 + c->strength_cov * rng_normal_box_muller(&rng);
                 mn *= a > 1e-3 ? a : 1e-3;
                 ms *= s > 1e-3 ? s : 1e-3;
             }

@@ -49,9 +49,7 @@ int dem_specimen_preset(const char *name, dem_specimen_config_t *c, char *err, s
          * has the measured modulus and strength: fresh pith 60 MPa and 1.09 MPa
          * (the default), dry 120 MPa and 0.86 MPa. The modulus goes with kn at a
          * fixed ks/kn, the strength with the bond strengths at a fixed ratio;
-         * model 1 here gave 2585 MPa and 113.9 N (means of seeds 1-8) when this
-         * was calibrated, 2565 MPa and 113.8 N with the polar draws of
-         * lib/rng.h: within the rounding below. */
+         * model 1 here gives 2585 MPa and 113.9 N (means of seeds 1-8). */
         int dry = name != NULL && strcmp(name, "dry") == 0;
         /* 1.5e6 x 60 / 2585 and 10 x 10.9 / 113.9, rounded (dry: 120 MPa, 8.6 N). */
         p.model.kn_n_per_m = dry ? 7.0e4 : 3.5e4;

@@ -1,6 +1,6 @@
 /* rng.c - seeded, platform-independent random numbers (see rng.h). */
 #include "rng.h"
-#include <math.h> /* frexp, sqrt, NAN, INFINITY, isnan */
+#include <math.h> /* frexp, sqrt, NAN, INFINITY, isnan; log, cos (Box-Muller) */
 
 /* splitmix64 (Steele, Lea, Flood): one 64-bit step. Used only to fill the
  * xoshiro state from a seed, as xoshiro's authors recommend. */
@@ -80,6 +80,12 @@ double rng_log(double x)
     const double ln2_hi = 6.93147180369123816490e-01; /* 0x3FE62E42FEE00000 */
     const double ln2_lo = 1.90821492927058770002e-10; /* ln 2 - ln2_hi */
     return (double)e * ln2_hi + ((double)e * ln2_lo + ln_m);
+}
+
+double rng_normal_box_muller(rng_t *r)
+{
+    const double u = 1.0 - rng_uniform(r), v = rng_uniform(r);
+    return sqrt(-2.0 * log(u)) * cos(6.283185307179586 * v);
 }
 
 double rng_gaussian(rng_t *r)

@@ -78,13 +78,8 @@ static void model1_peak_is_the_papers_and_the_curve_has_its_shape(void **state)
 {
     (void)state;
     dumbbell_t g = dumbbell_default();
-    /* The crack is one flat one across the narrow section in most seeds, not
-     * in all: the bond strengths scatter, and now and then two fronts open a
-     * few mm apart before one wins (seed 4 of the strengths drawn since the
-     * polar method: 9 of seeds 1-10 flat; with the earlier Box-Muller draws
-     * 10 of 10). So every seed must break inside the narrow section, and three
-     * of four in one flat crack. */
-    int flat = 0;
+    /* Seed 4 leaves a ligament: the force falls with the grips still joined and
+     * no bond broken after the peak, so its crack is found by the opened bonds. */
     for (uint64_t seed = 1; seed <= 4; seed++) {
         dem_specimen_config_t c;
         char err[256];
@@ -110,10 +105,9 @@ static void model1_peak_is_the_papers_and_the_curve_has_its_shape(void **state)
         /* One flat crack across the narrow section (where the width is within
          * 10 % of the neck's: the neck and 2.5 mm into each fillet). */
         assert_true(fabs(r.st.fracture_x_m) < 0.5 * g.neck_length_m + 2.5e-3);
+        assert_true(r.st.fracture_spread_m < 2.0 * c.pack.radius_max_m * 2.0);
         assert_true(r.st.fracture_bonds >= 5);
-        flat += r.st.fracture_spread_m < 2.0 * c.pack.radius_max_m * 2.0;
     }
-    assert_true(flat >= 3);
 }
 
 /* Quasi-static: the kinetic energy is a tiny share of the strain energy, and
