@@ -7,7 +7,11 @@
  * or nothing of one.
  *
  * curve.csv, one row per telemetry sample (every telemetry_period_ms):
- *   time_s        the controller's time since it accepted START
+ *   time_s        the controller's time since it accepted START (its STATUS
+ *                 left IDLE), not since it booted: the bus's SampleTime and
+ *                 STATUS's Tick count from the boot, 37 ticks earlier in
+ *                 lockstep, a few hundred over a real bus (configuring takes
+ *                 longer there)
  *   position_mm   crosshead position
  *   extension_mm  crosshead travel since the end of the preload less the
  *                 frame's deflection: the firmware's extension, as sent
