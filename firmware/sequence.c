@@ -141,6 +141,19 @@ static seq_event_t cmd_tare(seq_t *s, const seq_in_t *in)
     return enter(s, PROTO_STATE_TARE);
 }
 
+/* A jog refused while jogging also ends the jog: the operator asked for
+ * another motion, and keeping the old one is neither what was asked nor
+ * still. The drive stops as for JOG 0; the refusal says why. */
+static seq_event_t refuse_jog(seq_t *s, seq_verdict_t why)
+{
+    if (s->state != PROTO_STATE_JOG)
+        return refuse(s, why);
+    s->refused++;
+    seq_event_t ev = enter(s, PROTO_STATE_IDLE);
+    ev.verdict = (uint8_t)why;
+    return ev;
+}
+
 static seq_event_t cmd_jog(seq_t *s, int32_t v, const seq_in_t *in)
 {
     if (s->state != PROTO_STATE_IDLE && s->state != PROTO_STATE_JOG)
@@ -148,12 +161,12 @@ static seq_event_t cmd_jog(seq_t *s, int32_t v, const seq_in_t *in)
     if (v == 0)
         return s->state == PROTO_STATE_JOG ? enter(s, PROTO_STATE_IDLE) : stay(s);
     if (fx_abs_sat(v) > s->cfg.max_velocity_nm_per_s)
-        return refuse(s, SEQ_REFUSED_VALUE);
+        return refuse_jog(s, SEQ_REFUSED_VALUE);
     seq_verdict_t why = not_ready(in, false);
     if (why != SEQ_ACCEPTED)
-        return refuse(s, why);
+        return refuse_jog(s, why);
     if (into_limit(in, v > 0 ? 1 : -1))
-        return refuse(s, SEQ_REFUSED_LIMIT);
+        return refuse_jog(s, SEQ_REFUSED_LIMIT);
     s->jog_nm_per_s = v;
     /* a new speed while jogging is a fresh entry: the controller re-commands */
     return enter(s, PROTO_STATE_JOG);

@@ -254,9 +254,35 @@ static void test_a_refused_command_says_why(void **state)
     assert_int_equal(hb.state, PROTO_HB_STOPPED);
 }
 
+/* A jog refused while jogging (too fast) ends the jog: the drive stops, and
+ * the refusal says why. It kept jogging at the old speed before. */
+static void test_a_refused_jog_stops_the_jog(void **state)
+{
+    (void)state;
+    fw_boot();
+    fw_steps(5);
+    fw_send_cmd(PROTO_CMD_JOG, 100000); /* 0.1 mm/s */
+    fw_steps(50);
+    assert_int_equal(ctl_view()->state, PROTO_STATE_JOG);
+    assert_true(hal_mock.drive_enable && hal_mock.drive_velocity_nm_per_s > 50000);
+    uint32_t refused = ctl_view()->commands_refused;
+    hal_mock_tx_clear();
+    fw_send_cmd(PROTO_CMD_JOG, -2000000000);
+    fw_step();
+    assert_int_equal(ctl_view()->commands_refused, refused + 1);
+    assert_int_equal(ctl_view()->last_refusal, PROTO_REFUSED_VALUE);
+    assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 1);
+    assert_int_equal(last_emcy().code, PROTO_EMCY_REFUSED(PROTO_REFUSED_VALUE));
+    assert_int_equal(ctl_view()->state, PROTO_STATE_IDLE);
+    fw_steps(50);
+    assert_int_equal(hal_mock.drive_velocity_nm_per_s, 0);
+    assert_false(ctl_view()->drive_enable && hal_mock.drive_velocity_nm_per_s != 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_a_refused_jog_stops_the_jog),
         cmocka_unit_test(test_malformed_frames_are_counted_and_dropped),
         cmocka_unit_test(test_unknown_and_foreign_frames),
         cmocka_unit_test(test_rx_is_bounded_per_tick),
