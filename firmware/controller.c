@@ -29,6 +29,8 @@ static struct {
     uint32_t preload_end_tick;
     bool protocol_seen;         /* a protocol error happened ... */
     uint32_t protocol_last_tick;/* ... last at this tick */
+    bool refusal_sent;          /* a refusal's EMCY went out ... */
+    uint32_t refusal_last_tick; /* ... at this tick */
     ctl_view_t view;
 } ctl;
 
@@ -234,13 +236,19 @@ static uint8_t error_register_now(void)
     return reg;
 }
 
-/* A host command refused: counted, and its reason on the bus, one EMCY per
- * refused command (none in NMT STOPPED, where CiA 301 allows none and the
- * heartbeat says why). */
+/* A host command refused: counted, and its reason on the bus in an EMCY (none
+ * in NMT STOPPED, where CiA 301 allows none and the heartbeat says why). One
+ * EMCY a tick at most: a host that sends a tick's worth of bad commands
+ * (CTL_RX_PER_TICK) must not put as many EMCYs on the bus ahead of the drive
+ * command. The view counts every one. */
 static void refused(uint8_t command, uint8_t why)
 {
     ctl.view.commands_refused++;
     ctl.view.last_refusal = why;
+    if (ctl.refusal_sent && ctl.refusal_last_tick == ctl.now)
+        return;
+    ctl.refusal_sent = true;
+    ctl.refusal_last_tick = ctl.now;
     send_emcy(PROTO_EMCY_REFUSED(why), error_register_now(), command);
 }
 
@@ -431,6 +439,7 @@ static void reset(bool node)
     tele_init(&ctl.tele, &tc, ctl.now);
     sdo_init(&ctl.sdo);
     ctl.protocol_seen = false;
+    ctl.refusal_sent = false;
     uint32_t tx_failed = ctl.view.tx_failed;
     ctl.view = (ctl_view_t){ 0 };
     ctl.view.tx_failed = tx_failed;

@@ -279,9 +279,28 @@ static void test_a_refused_jog_stops_the_jog(void **state)
     assert_false(ctl_view()->drive_enable && hal_mock.drive_velocity_nm_per_s != 0);
 }
 
+/* A tick's worth of refused commands gives one EMCY, not one each. */
+static void test_refusals_are_one_emcy_a_tick(void **state)
+{
+    (void)state;
+    fw_boot();
+    fw_steps(5);
+    uint32_t refused = ctl_view()->commands_refused;
+    hal_mock_tx_clear();
+    for (int k = 0; k < 10; k++)
+        fw_send_cmd(PROTO_CMD_JOG, 2000000000);
+    fw_step();
+    assert_int_equal(ctl_view()->commands_refused, refused + 10);
+    assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 1);
+    fw_send_cmd(PROTO_CMD_JOG, 2000000000); /* the next tick: its own */
+    fw_step();
+    assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_refusals_are_one_emcy_a_tick),
         cmocka_unit_test(test_a_refused_jog_stops_the_jog),
         cmocka_unit_test(test_malformed_frames_are_counted_and_dropped),
         cmocka_unit_test(test_unknown_and_foreign_frames),
