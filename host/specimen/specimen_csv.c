@@ -6,14 +6,17 @@
 #include <stdlib.h>    /* calloc */
 #include "csv_curve.h" /* csv_curve_load */
 
-/* Where a replayed curve ruptures. A curve that ends at zero force ends in a
- * fall: from its last maximum the force only goes down. That fall is the crack
+/* Where a replayed curve ruptures. A curve whose tail stays below a tenth of
+ * its peak (a measured one's noise included) ends in a fall: from the top of
+ * the descent into that tail the force goes down. That fall is the crack
  * running, and a crack does not close again: once the grips are on it, the
- * specimen breaks as soon as they stop pulling (the controller's stop after it
- * has seen the break) or the force reaches zero. A curve that ends loaded
+ * specimen breaks as soon as they stop pulling (the controller's stop after
+ * it has seen the break) or the force reaches zero. A curve that ends loaded
  * breaks past its last point. Before the fall the curve is elastic: coming
  * back, the force follows it down. */
-#define TURN_BACK_M 1e-9 /* a step back larger than this is the grips returning */
+#define TAIL_SHARE 0.1  /* of the peak: below it, the specimen has parted */
+#define FALL_DEPTH 0.05 /* of the peak: the fall's top is the highest point before the tail
+                         * that no fall this deep separates from it (noise is shallower) */
 
 typedef struct {
     specimen_t base;
@@ -35,7 +38,7 @@ static double csv_step(specimen_t *s, double u, double dt_s)
     const csv_curve_t *c = &cs->curve;
     (void)dt_s;
     const bool on_the_fall = cs->furthest_m >= cs->fall_m;
-    if (cs->broken || u > c->elongation_m[c->count - 1] || (on_the_fall && u < cs->furthest_m - TURN_BACK_M)) {
+    if (cs->broken || u > c->elongation_m[c->count - 1] || (on_the_fall && !(u > cs->furthest_m))) {
         cs->broken = true;
         return 0.0;
     }
@@ -92,16 +95,29 @@ specimen_t *specimen_csv_create(const char *path, char *err, size_t err_len)
         free(cs);
         return NULL;
     }
-    /* The final fall: back from a last point at zero force while the force
-     * rises going back; its top is the last maximum. */
+    /* The final fall: the tail is the run of points at the end below a
+     * tenth of the peak; back from it, the highest point reached before the
+     * force has gone FALL_DEPTH below it is the top of the descent. */
     const csv_curve_t *c = &cs->curve;
+    double peak = 0.0;
+    for (size_t k = 0; k < c->count; k++)
+        peak = c->force_n[k] > peak ? c->force_n[k] : peak;
     cs->fall_m = INFINITY;
-    if (c->force_n[c->count - 1] <= 0.0) {
-        size_t top = c->count - 1;
-        while (top > 0 && c->force_n[top - 1] >= c->force_n[top])
-            top--;
-        if (c->force_n[top] > 0.0)
-            cs->fall_m = c->elongation_m[top];
+    size_t tail = c->count;
+    while (tail > 0 && c->force_n[tail - 1] < TAIL_SHARE * peak)
+        tail--;
+    if (peak > 0.0 && tail < c->count && tail > 0) {
+        size_t top = tail - 1; /* the last point at or above a tenth of the peak */
+        double best = c->force_n[top];
+        for (size_t k = top; k-- > 0;) {
+            if (c->force_n[k] > best) {
+                best = c->force_n[k];
+                top = k;
+            } else if (c->force_n[k] < best - FALL_DEPTH * peak) {
+                break;
+            }
+        }
+        cs->fall_m = c->elongation_m[top];
     }
     cs->base.ops = &csv_ops;
     return &cs->base;

@@ -105,7 +105,8 @@ static void test_csv_stays_broken_turned_back_inside_the_fall(void **state)
     fputs("elongation_mm,force_n\n", fp);
     for (int i = 0; i <= 100; i++) /* 0.8 mm to the peak */
         fprintf(fp, "%.6f,%.6f\n", 0.008 * i, 10.896 * i / 100.0);
-    fputs("0.8005,9.0\n0.8010,6.0\n0.8015,3.0\n0.8025,0.0\n", fp);
+    /* the fall, with a noisy tail as a rig records it */
+    fputs("0.8005,9.0\n0.8010,6.0\n0.8015,3.0\n0.8025,0.05\n0.8030,0.0\n0.8035,0.02\n0.8040,0.01\n", fp);
     fclose(fp);
     char name[80];
     snprintf(name, sizeof name, "csv:%s", path);
@@ -134,7 +135,7 @@ static void test_csv_stays_broken_turned_back_inside_the_fall(void **state)
     outcome_t o = pull_break_return(sp, 60.0);
     print_message("csv: peak %.3f N, broken at %.4f mm, tension after %.3g N out, %.3g N back\n", o.peak_n,
                   o.break_m * 1e3, o.tension_out_n, o.tension_back_n);
-    assert_true(o.break_m <= 0.8026e-3);
+    assert_true(o.break_m <= 0.8041e-3);
     assert_true(o.tension_out_n == 0.0 && o.tension_back_n == 0.0);
     sp->ops->destroy(sp);
 
