@@ -266,14 +266,22 @@ static bool msgpack_sizes_fit(const uint8_t *buf, size_t len)
             if (n > 0) {
                 if (n > len - pos)
                     return false;
-                const size_t v = be(buf + pos, n);
+                const size_t v = be(buf + pos, n), left = len - pos - n;
                 pos += n;
-                if (b == 0xdc || b == 0xdd)
+                /* compared before scaling, so that nothing wraps on a 32-bit size_t */
+                if (b == 0xdc || b == 0xdd) {
+                    if (v > left)
+                        return false;
                     count = v;
-                else if (b == 0xde || b == 0xdf)
+                } else if (b == 0xde || b == 0xdf) {
+                    if (v > left / 2)
+                        return false;
                     count = 2 * v;
-                else
+                } else {
+                    if (v > left || skip > left - v)
+                        return false;
                     skip += v;
+                }
             }
         }
         if (skip > len - pos || count > len - pos)

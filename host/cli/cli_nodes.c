@@ -794,6 +794,11 @@ int cli_console(int argc, char **argv)
             for (int64_t until = paced_now_ns() + 200000000; paced_now_ns() < until;) {
                 can_wait(link.port, 20000U);
                 console_process(&c);
+                /* A lost frame must not leave the crosshead going: STOP again
+                 * until STATUS says it has stopped (STOP in HOLD is harmless). */
+                if (c.have_status && c.status.state != PROTO_STATE_HOLD && c.status.state != PROTO_STATE_IDLE &&
+                    c.status.state != PROTO_STATE_FAULT)
+                    console_stop(&c);
             }
             break;
         }

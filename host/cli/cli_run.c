@@ -129,7 +129,11 @@ static void plot(const char *dir, bool quiet)
         _exit(127); /* not installed */
     }
     int status = 0;
-    if (pid < 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) {
+    pid_t done = pid;
+    if (pid > 0)
+        while ((done = waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
+        } /* a stop signal has its handler, not SA_RESTART */
+    if (pid < 0 || done != pid || !WIFEXITED(status)) {
         if (!quiet)
             fprintf(stderr, "tensile run: gnuplot could not be run, no plot.png\n");
         return;
@@ -219,6 +223,11 @@ int cli_run(int argc, char **argv)
     }
     const settings_t *s = &run.cfg.settings;
     out.run = &run;
+    if (cli_stop_signal() != 0) { /* stopped while the specimen was made: no test, no files */
+        fprintf(stderr, "tensile run: interrupted before the test began; nothing written\n");
+        run_close(&run);
+        return CLI_EXIT_SIGNAL + cli_stop_signal();
+    }
     if (run_output_open(&out.files, out_dir, s) != 0) {
         fprintf(stderr, "tensile run: cannot write into %s: %s\n", out_dir, strerror(errno));
         run_close(&run);

@@ -3,6 +3,7 @@
 #include <csv.h>    /* csv_parse: RFC 4180 fields */
 #include <errno.h>  /* errno */
 #include <math.h>   /* isfinite */
+#include <stdbool.h> /* bool */
 #include <stdio.h>  /* fopen, getline */
 #include <stdlib.h> /* strtod, realloc */
 #include <ctype.h>  /* tolower, isalnum */
@@ -71,7 +72,14 @@ static int column_kind(const char *name, double *to_unit)
         return COL_OTHER;
     const char *q = words[0], *u = words[1];
     if (strcmp(q, "force") == 0 || strcmp(q, "load") == 0) {
-        *to_unit = strcmp(u, "n") == 0 ? 1.0 : strcmp(u, "kn") == 0 ? 1e3 : strcmp(u, "mn") == 0 ? 1e-3 : 0.0;
+        /* mN, or mn in a name written all in lower case (force_mn); MN would be
+         * meganewtons, 10^9 times as much: too easily a millinewton in capitals
+         * (FORCE (MN)) to be taken either way, so it is refused. */
+        const bool mega = strstr(name, "MN") != NULL || strstr(name, "Mn") != NULL;
+        *to_unit = strcmp(u, "n") == 0    ? 1.0
+                   : strcmp(u, "kn") == 0 ? 1e3
+                   : strcmp(u, "mn") == 0 && !mega ? 1e-3
+                                                   : 0.0;
         return *to_unit > 0.0 ? COL_FORCE : COL_OTHER;
     }
     if (strcmp(q, "elongation") == 0 || strcmp(q, "extension") == 0 || strcmp(q, "displacement") == 0) {
@@ -156,7 +164,9 @@ static void on_row(int terminator, void *ctx)
     if (r->have != 3) {
         r->column = r->column < r->columns ? r->column : 0;
         snprintf(r->err, r->err_len, "%s line %ld: missing %s", r->path, r->line,
-                 (r->have & 1) ? "force_n" : "elongation_mm");
+                 r->have == 0   ? "its values"
+                 : (r->have & 1) ? r->names[r->col_force]
+                                 : r->names[r->col_elong]);
         r->failed = 1;
         return;
     }

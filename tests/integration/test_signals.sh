@@ -46,4 +46,14 @@ for pair in INT:2 TERM:15 HUP:1; do
     check "  the report and the message say interrupted by SIG$sig" \
         sh -c "grep -q 'outcome  *interrupted by SIG$sig' '$out/report.txt' && grep -q 'interrupted by SIG$sig' '$tmp/$sig.err'"
 done
+
+# Stopped before the test began (while the DEM specimen is packed): no test,
+# so no files, and still 128 + the signal.
+$T run --quiet --no-plot --out "$tmp/early" 2>"$tmp/early.err" &
+pid=$!
+sleep 0.02
+kill -TERM "$pid"
+wait "$pid"
+rc=$?
+check "SIGTERM before the test began: exit $rc (143), nothing written" sh -c "[ $rc -eq 143 ] && [ ! -e '$tmp/early' ]"
 [ $fails -eq 0 ]

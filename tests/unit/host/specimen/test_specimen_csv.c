@@ -63,6 +63,10 @@ static void test_errors_name_the_line(void **state)
     /* without a unit, or in one it does not know: refused, with what it takes */
     expect_error("Extension,Force\n0,0\n", "understood: force_n, force_kn, \"Force (N)\"");
     expect_error("elongation_mm,force_lbf\n0,0\n", "units N, kN, mN; mm, m, um");
+    /* MN is meganewtons, too easily millinewtons in capitals: refused */
+    expect_error("ELONGATION (MM),FORCE (MN)\n0,0\n", "the header needs a force column");
+    /* a short row names the column it lacks, as the header spells it */
+    expect_error("Extension (mm),Load [kN]\n0,0\n0.1\n", "line 3: missing Load [kN]");
     expect_error("", "empty file");
     expect_error("elongation_mm,force_n\n", "at least two rows");
     expect_error("elongation_mm,force_n\n0,0\n0.1\n", "line 3: missing force_n");
