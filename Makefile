@@ -123,6 +123,24 @@ $(BENCH_BIN): $(BUILD)/bench/%: bench/%.c $(BUILD)/libtensile.a
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) $(LDFLAGS) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)
 
+# Fuzzing (fuzz/, clang's libFuzzer with ASan and UBSan): make fuzz runs each
+# target for FUZZ_SECONDS (or FUZZ_RUNS inputs) from its committed corpus
+# (fuzz/corpus/NAME), new inputs kept in $(BUILD)/fuzz/corpus-NAME.
+FUZZ_CC      ?= clang
+FUZZ_FLAGS   := $(CSTD) -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+FUZZ_SECONDS ?= 60
+FUZZ_BIN     := $(patsubst fuzz/%.c,$(BUILD)/fuzz/%,$(wildcard fuzz/fuzz_*.c))
+$(BUILD)/fuzz/fuzz_udp: fuzz/fuzz_udp.c hal/can_udp.c
+$(BUILD)/fuzz/fuzz_csv: fuzz/fuzz_csv.c host/specimen/csv_curve.c
+$(BUILD)/fuzz/fuzz_proto: fuzz/fuzz_proto.c $(PROTO_SRC)
+$(BUILD)/fuzz/fuzz_controller: fuzz/fuzz_controller.c $(PROTO_SRC) $(FW_SRC)
+$(FUZZ_BIN):
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_FLAGS) -o $@ $(filter %.c,$^) -lmsgpackc -lcsv -lm
+.PHONY: fuzz
+fuzz: $(FUZZ_BIN)
+	@tools/fuzz.sh $(FUZZ_BIN)
+
 # Install the Debian packages the build and the tests need (root; no-op when present).
 deps:
 	@tools/deps.sh

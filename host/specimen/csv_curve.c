@@ -214,6 +214,14 @@ int csv_curve_load(csv_curve_t *curve, const char *path, char *err, size_t err_l
             fclose(fp);
         return -1;
     }
+    const int rc = csv_curve_read(curve, path, fp, err, err_len);
+    fclose(fp);
+    return rc;
+}
+
+int csv_curve_read(csv_curve_t *curve, const char *path, FILE *fp, char *err, size_t err_len)
+{
+    memset(curve, 0, sizeof *curve);
     reader_t r = { .path = path, .curve = curve, .col_elong = -1, .col_force = -1, .err = err,
                    .err_len = err_len };
     struct csv_parser p;
@@ -261,7 +269,6 @@ int csv_curve_load(csv_curve_t *curve, const char *path, char *err, size_t err_l
         r.failed = 1;
     }
     csv_free(&p);
-    fclose(fp);
     if (!r.failed && r.row == 0) {
         snprintf(err, err_len, "%s: empty file (a header with elongation_mm and force_n, then rows)", path);
         r.failed = 1;

@@ -13,6 +13,7 @@
 #define CSV_CURVE_H
 
 #include <stddef.h> /* size_t */
+#include <stdio.h>  /* FILE */
 
 /* Bounds of what is read: a line, the file, its rows. */
 #define CSV_CURVE_MAX_LINE 4096
@@ -29,6 +30,9 @@ typedef struct {
 /* 0, or -1 with a message such as "curve.csv line 7, column force_n: 'abc' is
  * not a number". The curve is freed with csv_curve_free() on success only. */
 int csv_curve_load(csv_curve_t *curve, const char *path, char *err, size_t err_len);
+/* The same from an open stream (the file's name for the messages): the
+ * reader itself, for a curve in memory (fmemopen) and for the fuzzer. */
+int csv_curve_read(csv_curve_t *curve, const char *path, FILE *fp, char *err, size_t err_len);
 void csv_curve_free(csv_curve_t *curve);
 
 #endif /* CSV_CURVE_H */
