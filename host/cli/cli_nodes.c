@@ -672,7 +672,8 @@ static void console_usage(FILE *out)
             "  --max-time S   give up after S seconds of machine time (default 3600)\n"
             "  --wait S       give up when the bus is silent, or the controller has not seen\n"
             "                 its plant, for S seconds (default 10)\n"
-            "exit status: 0 completed, 1 fault or no break, 2 bad usage or input, 3 output error\n");
+            "exit status: 0 completed, 1 fault or no break, 2 bad usage or input, 3 output error,\n"
+            "128 + N stopped by signal N (the crosshead stopped, the files whole)\n");
 }
 
 int cli_console(int argc, char **argv)

@@ -41,7 +41,9 @@ static void usage(FILE *out)
             "  --seed N         noise and packing seed (default 1); same seed, same files\n"
             "  --max-time S     give up after S seconds of machine time (default 3600)\n\n"
             "exit status: 0 completed, 1 fault or no break, 2 bad usage or input (nothing\n"
-            "written), 3 an output file could not be written\n",
+            "written), 3 an output file could not be written, 128 + N stopped by signal N\n"
+            "(SIGINT, SIGTERM, SIGHUP: the crosshead stopped, the files whole and marked\n"
+            "interrupted; nothing written if the test had not begun)\n",
             specimen_default_name);
 }
 

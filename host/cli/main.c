@@ -29,7 +29,8 @@ static void usage(FILE *out)
     for (size_t i = 0; i < SUBCOMMAND_COUNT; i++)
         fprintf(out, "  %-10s %s\n", subcommands[i].name, subcommands[i].summary);
     fprintf(out, "\n'tensile COMMAND --help' describes a command's options.\n"
-                 "exit status: 0 done, 1 test not completed, 2 bad usage or input, 3 output error\n");
+                 "exit status: 0 done, 1 test not completed, 2 bad usage or input, 3 output error,\n"
+                 "128 + N stopped by signal N\n");
 }
 
 int main(int argc, char **argv)
