@@ -51,20 +51,22 @@ static void failf(reader_t *r, const char *what, const char *text)
 enum { COL_OTHER, COL_FORCE, COL_ELONGATION };
 static int column_kind(const char *name, double *to_unit)
 {
-    char words[2][24] = { "", "" };
+    /* its words as written, and lowered: a third word makes it another name */
+    char raw[2][24] = { "", "" }, words[2][24] = { "", "" };
     int nw = 0, len = 0;
     for (const char *p = name;; p++) {
         const int c = (unsigned char)*p;
         if (c != '\0' && (isalnum(c) || c == 0xB5 || c == 0xC2)) { /* µ in Latin-1 or UTF-8 */
-            if (nw < 2 && len < 23)
-                words[nw][len++] = (char)tolower(c);
+            if (len == 0 && ++nw > 2)
+                return COL_OTHER;
+            if (len < 23) {
+                raw[nw - 1][len] = (char)c;
+                words[nw - 1][len] = (char)tolower(c);
+                len++;
+            }
             continue;
         }
-        if (len > 0) {
-            words[nw < 2 ? nw : 1][len] = '\0';
-            nw++;
-            len = 0;
-        }
+        len = 0; /* the arrays were zeroed: every word ends in '\0' */
         if (c == '\0')
             break;
     }
@@ -75,7 +77,7 @@ static int column_kind(const char *name, double *to_unit)
         /* mN, or mn in a name written all in lower case (force_mn); MN would be
          * meganewtons, 10^9 times as much: too easily a millinewton in capitals
          * (FORCE (MN)) to be taken either way, so it is refused. */
-        const bool mega = strstr(name, "MN") != NULL || strstr(name, "Mn") != NULL;
+        const bool mega = raw[1][0] == 'M';
         *to_unit = strcmp(u, "n") == 0    ? 1.0
                    : strcmp(u, "kn") == 0 ? 1e3
                    : strcmp(u, "mn") == 0 && !mega ? 1e-3

@@ -65,6 +65,8 @@ static void test_errors_name_the_line(void **state)
     expect_error("elongation_mm,force_lbf\n0,0\n", "units N, kN, mN; mm, m, um");
     /* MN is meganewtons, too easily millinewtons in capitals: refused */
     expect_error("ELONGATION (MM),FORCE (MN)\n0,0\n", "the header needs a force column");
+    /* a third word makes it another column: "force (N) raw" is not the force */
+    expect_error("elongation_mm,force (N) raw\n0,0\n", "the header needs a force column");
     /* a short row names the column it lacks, as the header spells it */
     expect_error("Extension (mm),Load [kN]\n0,0\n0.1\n", "line 3: missing Load [kN]");
     expect_error("", "empty file");
