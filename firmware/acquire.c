@@ -73,6 +73,9 @@ bool acq_tick(acq_t *a, const hal_sample_t *s)
             a->stale_ticks++;
         return false;
     }
+    int32_t position_nm = acq_position_nm(&a->cfg, s->encoder_counts);
+    a->position_step_nm = a->seen ? fx_sub_sat(position_nm, a->position_nm) : 0;
+    a->position_step_ticks = a->stale_ticks + 1U;
     /* The counter is 4 bits: (seq - last - 1) mod 16 samples went missing. */
     if (a->seen)
         a->seq_gaps += (uint32_t)((s->seq - a->last_seq - 1U) & 0x0FU);
@@ -83,7 +86,7 @@ bool acq_tick(acq_t *a, const hal_sample_t *s)
 
     a->adc_counts = s->adc_counts;
     a->force_cal_mN = acq_force_mN(&a->cfg, s->adc_counts);
-    a->position_nm = acq_position_nm(&a->cfg, s->encoder_counts);
+    a->position_nm = position_nm;
     filter_push(a, a->force_cal_mN);
 
     if (a->tare_active) {

@@ -80,6 +80,8 @@ typedef struct {
     bool seen;                /* a fresh sample has ever arrived */
     uint8_t last_seq;
     uint32_t stale_ticks;     /* ticks since the last fresh sample (0: fresh now) */
+    int32_t position_step_nm; /* the fresh sample's position against the one before (0 for the first) */
+    uint32_t position_step_ticks; /* the ticks between those two samples (>= 1) */
     uint32_t samples;         /* fresh samples taken */
     uint32_t seq_gaps;        /* samples missed, from the 4-bit counter */
 } acq_t;

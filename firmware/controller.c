@@ -31,6 +31,9 @@ static struct {
     uint32_t protocol_last_tick;/* ... last at this tick */
     bool refusal_sent;          /* a refusal's EMCY went out ... */
     uint32_t refusal_last_tick; /* ... at this tick */
+    bool host_heard;            /* the console's heartbeat came ... */
+    uint32_t host_last_tick;    /* ... last at this tick */
+    uint16_t emcy_unsent;       /* causes whose EMCY could not go out (bus-off): sent once it can */
     ctl_view_t view;
 } ctl;
 
@@ -41,22 +44,41 @@ static void send(const struct can_frame *f)
         ctl.view.tx_failed++;
 }
 
-static void send_emcy(uint16_t code, uint8_t errreg, int32_t value)
+/* false when the port refused it (bus-off); true when sent or not due */
+static bool send_emcy(uint16_t code, uint8_t errreg, int32_t value)
 {
     /* CiA 301: EMCY is produced in operational and pre-operational only */
     if (ctl.nmt.state == PROTO_HB_STOPPED)
-        return;
+        return true;
     proto_emcy_t m = { .code = code, .error_register = errreg, .state = ctl.seq.state, .value = value };
     struct can_frame f;
     proto_encode_emcy(&f, PROTO_NODE_CONTROLLER, &m);
-    send(&f);
+    if (!hal_can_send(&f)) {
+        ctl.view.tx_failed++;
+        return false;
+    }
     ctl.view.emcy_sent++;
+    return true;
+}
+
+static bool send_cause_emcy(safety_cause_t c)
+{
+    return send_emcy(safety_emcy_code(c), safety_error_register(c), ctl.safety.value[c]);
 }
 
 /* ---- configuration from the parameter table ----------------------------------- */
 static int32_t um_per_min_to_nm_per_s(int32_t um_per_min)
 {
     return fx_sat_i32((int64_t)um_per_min * 50 / 3); /* * 1000 nm/um / 60 s/min */
+}
+
+/* The most a crosshead can move in one tick: four times the top speed (a
+ * drive overshoots, an encoder count lags), and never under 50 um, which no
+ * sensor noise reaches. Beyond it, a position is no reading. */
+static int32_t encoder_step_max_nm(int32_t max_velocity_nm_per_s)
+{
+    int32_t step = fx_sat_i32((int64_t)max_velocity_nm_per_s * 4 / 1000);
+    return step > 50000 ? step : 50000;
 }
 
 static void configure(void)
@@ -80,8 +102,10 @@ static void configure(void)
         .travel_min_nm = param_get(PARAM_TRAVEL_MIN_NM),
         .travel_max_nm = param_get(PARAM_TRAVEL_MAX_NM),
         .heartbeat_timeout_ticks = (uint32_t)param_get(PARAM_HEARTBEAT_TIMEOUT_MS),
+        .host_timeout_ticks = (uint32_t)param_get(PARAM_HOST_TIMEOUT_MS),
         .sensor_timeout_ticks = (uint32_t)param_get(PARAM_SENSOR_TIMEOUT_MS),
         .stall_error_nm = param_get(PARAM_STALL_ERROR_NM),
+        .encoder_step_max_nm = encoder_step_max_nm(mc.max_velocity_nm_per_s),
     };
     seq_cfg_t qc = {
         .preload_mN = param_get(PARAM_PRELOAD_MN),
@@ -121,14 +145,16 @@ static void configure(void)
 
 /* ---- the one shutdown path ------------------------------------------------------ */
 /* Every fault comes here: FAULT, motor off (the drive command of this tick is
- * (0, false)), one EMCY for each new cause. */
+ * (0, false)), one EMCY for each new cause; one the port refuses (bus-off)
+ * goes out as soon as it can (send_unsent_emcys). */
 static void ctl_shutdown(uint16_t causes)
 {
     for (uint32_t c = 0; c < SAFETY_CAUSE_COUNT; c++) {
         if (!(causes & SAFETY_BIT(c)))
             continue;
         int32_t value = ctl.safety.value[c];
-        send_emcy(safety_emcy_code((safety_cause_t)c), safety_error_register((safety_cause_t)c), value);
+        if (!send_cause_emcy((safety_cause_t)c))
+            ctl.emcy_unsent |= SAFETY_BIT(c);
         if (ctl.fault_code == 0) {
             ctl.fault_code = safety_emcy_code((safety_cause_t)c);
             ctl.fault_value = value;
@@ -137,6 +163,19 @@ static void ctl_shutdown(uint16_t causes)
     motion_off(&ctl.motion);
     analysis_abort(&ctl.analysis);
     seq_fault(&ctl.seq);
+}
+
+/* Back on the bus: the EMCYs of the causes that struck while off it, in the
+ * order of precedence (the bus-off's own first: CiA 301 "recovered from bus-off"). */
+static void send_unsent_emcys(void)
+{
+    for (uint32_t c = 0; c < SAFETY_CAUSE_COUNT && ctl.emcy_unsent; c++) {
+        if (!(ctl.emcy_unsent & SAFETY_BIT(c)))
+            continue;
+        if (!send_cause_emcy((safety_cause_t)c))
+            return;
+        ctl.emcy_unsent &= (uint16_t)~SAFETY_BIT(c);
+    }
 }
 
 /* ---- entry actions ---------------------------------------------------------------- */
@@ -322,6 +361,21 @@ static void on_nmt(const struct can_frame *f)
     }
 }
 
+/* The console's heartbeat (CiA 301 heartbeat consumer): its silence stops a
+ * running machine (safety, SAFETY_HOST_LOST); a console that never sent one
+ * is not watched, so a console without a heartbeat still works. */
+static void on_host_heartbeat(const struct can_frame *f)
+{
+    proto_heartbeat_t m;
+    if (proto_decode_heartbeat(f, PROTO_NODE_HOST, &m) != PROTO_OK) {
+        protocol_error(&ctl.view.frames_malformed, f->can_id);
+        return;
+    }
+    ctl.host_heard = true;
+    ctl.host_last_tick = ctl.now;
+    ctl.view.host_heartbeats++;
+}
+
 /* Node 1's receive objects: NMT, RPDO1 (host commands), SDO. Its other RPDOs
  * exist in the connection set but carry nothing here: unknown. Anything else on
  * the bus is another node's business. */
@@ -342,6 +396,9 @@ static void dispatch(const struct can_frame *f)
         break;
     case PROTO_ID_SDO_RX(PROTO_NODE_CONTROLLER):
         on_sdo(f);
+        break;
+    case PROTO_ID_HEARTBEAT(PROTO_NODE_HOST):
+        on_host_heartbeat(f);
         break;
     case 0x300U + PROTO_NODE_CONTROLLER: /* RPDO2..4 */
     case 0x400U + PROTO_NODE_CONTROLLER:
@@ -409,6 +466,22 @@ static void update_view(int32_t v_nm_per_s, bool enable, uint8_t flags)
     v->results_final = ctl.analysis.final; /* the results themselves: copied at the break */
 }
 
+/* The states in which the machine works for someone: a test, or a motion. */
+static bool host_needed(void)
+{
+    switch (ctl.seq.state) {
+    case PROTO_STATE_TARE:
+    case PROTO_STATE_PRELOAD:
+    case PROTO_STATE_PULL:
+    case PROTO_STATE_BROKEN:
+    case PROTO_STATE_RETURN:
+    case PROTO_STATE_JOG:
+        return true;
+    default:
+        return false;
+    }
+}
+
 /* ---- init, reset, tick -------------------------------------------------------------- */
 /* node: a full reset (parameters to defaults, every module); else communication
  * only (NMT, telemetry, SDO, counters), which stops the motor as well. */
@@ -440,6 +513,8 @@ static void reset(bool node)
     sdo_init(&ctl.sdo);
     ctl.protocol_seen = false;
     ctl.refusal_sent = false;
+    ctl.host_heard = false;
+    ctl.emcy_unsent = 0;
     uint32_t tx_failed = ctl.view.tx_failed;
     ctl.view = (ctl_view_t){ 0 };
     ctl.view.tx_failed = tx_failed;
@@ -469,18 +544,26 @@ void ctl_tick(void)
     ctl.fresh = acq_tick(&ctl.acq, &sample);
 
     /* 2. input safety */
+    bool bus_off = hal_can_bus_off();
     safety_in_t si = {
         .force_cal_mN = ctl.acq.force_cal_mN,
         .adc_counts = ctl.acq.adc_counts,
         .position_nm = ctl.acq.position_nm,
         .inputs = ctl.acq.inputs,
         .peer_silence_ticks = hal_peer_silence_ticks(),
+        .host_silence_ticks = ctl.host_heard ? ctl.now - ctl.host_last_tick : UINT32_MAX,
+        .host_needed = host_needed(),
+        .bus_off = bus_off,
         .sensor_seen = ctl.acq.seen,
         .sensor_stale_ticks = ctl.acq.stale_ticks,
+        .position_step_nm = ctl.fresh ? ctl.acq.position_step_nm : 0,
+        .position_step_ticks = ctl.acq.position_step_ticks,
     };
     uint16_t causes = safety_check_inputs(&ctl.safety, &si);
     if (causes)
         ctl_shutdown(causes);
+    if (!bus_off)
+        send_unsent_emcys();
     if (ctl.seq.state == PROTO_STATE_INIT) {
         seq_event_t ev = seq_start(&ctl.seq);
         apply(&ev);

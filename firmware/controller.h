@@ -75,6 +75,7 @@ typedef struct {
     uint32_t frames_unknown;    /* addressed to the controller, no such object */
     uint32_t frames_foreign;    /* for other nodes: ignored */
     uint32_t emcy_sent;
+    uint32_t host_heartbeats;   /* the console's heartbeats received (CiA 301 consumer) */
     uint32_t tx_failed;         /* hal_can_send() refused a frame */
     uint32_t samples;           /* fresh sensor samples */
     uint32_t sample_seq_gaps;   /* sensor samples missed (4-bit counter) */

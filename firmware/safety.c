@@ -47,13 +47,25 @@ uint16_t safety_check_inputs(safety_t *s, const safety_in_t *in)
     bool heard = in->peer_silence_ticks != UINT32_MAX;
     bool hb_lost = heard && in->peer_silence_ticks > c->heartbeat_timeout_ticks;
     bool sensor_lost = in->sensor_seen && in->sensor_stale_ticks >= c->sensor_timeout_ticks;
+    /* The console may come and go while the machine stands; while it works,
+     * nobody would see or record it without the console. */
+    bool host_lost = in->host_needed && in->host_silence_ticks != UINT32_MAX &&
+                     in->host_silence_ticks > c->host_timeout_ticks;
+    /* A sample whose position moved further than the top speed allows is no
+     * encoder reading (a corrupted frame, a counter that skipped). */
+    int64_t step_max = (int64_t)c->encoder_step_max_nm * (in->position_step_ticks ? in->position_step_ticks : 1U);
+    int64_t step = in->position_step_nm;
+    bool encoder = step > step_max || step < -step_max;
 
     set_cause(s, SAFETY_ESTOP, in->inputs & HAL_IN_ESTOP, in->inputs);
     set_cause(s, SAFETY_DRIVE_FAULT, in->inputs & HAL_IN_DRIVE_FAULT, in->inputs);
-    set_cause(s, SAFETY_OVERLOAD, over, f);
+    set_cause(s, SAFETY_BUS_OFF, in->bus_off, 0);
     set_cause(s, SAFETY_SENSOR_RANGE, rail, in->adc_counts);
+    set_cause(s, SAFETY_OVERLOAD, over, f);
+    set_cause(s, SAFETY_ENCODER, encoder, in->position_step_nm);
     set_cause(s, SAFETY_SENSOR_LOST, sensor_lost, ticks_value(in->sensor_stale_ticks));
     set_cause(s, SAFETY_HEARTBEAT, hb_lost, ticks_value(in->peer_silence_ticks));
+    set_cause(s, SAFETY_HOST_LOST, host_lost, ticks_value(in->host_silence_ticks));
     s->peer_ok = heard && !hb_lost && in->sensor_seen && !sensor_lost;
 
     uint8_t lim = 0;
@@ -108,10 +120,13 @@ uint16_t safety_emcy_code(safety_cause_t cause)
     static const uint16_t codes[SAFETY_CAUSE_COUNT] = {
         [SAFETY_ESTOP] = PROTO_EMCY_ESTOP,
         [SAFETY_DRIVE_FAULT] = PROTO_EMCY_DRIVE_FAULT,
-        [SAFETY_OVERLOAD] = PROTO_EMCY_OVERLOAD,
+        [SAFETY_BUS_OFF] = PROTO_EMCY_BUS_OFF,
         [SAFETY_SENSOR_RANGE] = PROTO_EMCY_SENSOR_RANGE,
+        [SAFETY_OVERLOAD] = PROTO_EMCY_OVERLOAD,
+        [SAFETY_ENCODER] = PROTO_EMCY_ENCODER,
         [SAFETY_SENSOR_LOST] = PROTO_EMCY_SENSOR_LOST,
         [SAFETY_HEARTBEAT] = PROTO_EMCY_HEARTBEAT,
+        [SAFETY_HOST_LOST] = PROTO_EMCY_HOST_LOST,
         [SAFETY_TRAVEL_LIMIT] = PROTO_EMCY_TRAVEL_LIMIT,
         [SAFETY_STALL] = PROTO_EMCY_STALL,
     };
@@ -124,6 +139,8 @@ uint8_t safety_error_register(safety_cause_t cause)
     switch (cause) {
     case SAFETY_SENSOR_LOST:
     case SAFETY_HEARTBEAT:
+    case SAFETY_HOST_LOST:
+    case SAFETY_BUS_OFF:
         return PROTO_ERRREG_GENERIC | PROTO_ERRREG_COMMUNICATION;
     case SAFETY_OVERLOAD:
     case SAFETY_ESTOP:

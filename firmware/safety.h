@@ -23,10 +23,13 @@
 typedef enum { /* in the order of precedence: the first present cause is the fault's code */
     SAFETY_ESTOP = 0,
     SAFETY_DRIVE_FAULT,
+    SAFETY_BUS_OFF,        /* our CAN controller is off the bus: the drive is out of reach */
+    SAFETY_SENSOR_RANGE,   /* before the overload: a railed ADC's force is no measurement */
     SAFETY_OVERLOAD,
-    SAFETY_SENSOR_RANGE,
+    SAFETY_ENCODER,        /* the position jumped further than the drive can move */
     SAFETY_SENSOR_LOST,
     SAFETY_HEARTBEAT,
+    SAFETY_HOST_LOST,      /* the console's heartbeat stopped while the machine works */
     SAFETY_TRAVEL_LIMIT,
     SAFETY_STALL,
     SAFETY_CAUSE_COUNT
@@ -44,8 +47,10 @@ typedef struct {
     int32_t overload_mN;           /* |calibrated force| above this trips */
     int32_t travel_min_nm, travel_max_nm;
     uint32_t heartbeat_timeout_ticks;
+    uint32_t host_timeout_ticks;
     uint32_t sensor_timeout_ticks;
     int32_t stall_error_nm;
+    int32_t encoder_step_max_nm; /* the most a sample may move per tick since the last */
 } safety_cfg_t;
 
 typedef struct {
@@ -54,8 +59,13 @@ typedef struct {
     int32_t position_nm;
     uint8_t inputs;           /* HAL_IN_* */
     uint32_t peer_silence_ticks; /* UINT32_MAX: never heard */
+    uint32_t host_silence_ticks; /* the console's heartbeat; UINT32_MAX: never heard */
+    bool host_needed;         /* the machine works (a test or a motion): losing the host stops it */
+    bool bus_off;             /* hal_can_bus_off() */
     bool sensor_seen;         /* a sample has ever arrived */
     uint32_t sensor_stale_ticks;
+    int32_t position_step_nm; /* this tick's fresh sample against the one before (0 if none) */
+    uint32_t position_step_ticks; /* ticks between the two samples (>= 1) */
 } safety_in_t;
 
 typedef struct {

@@ -3,7 +3,8 @@
  * The input is a script, a tick per 12 bytes: an 11-bit identifier, a length
  * and 8 payload bytes for a frame to the controller (any frame: NMT, SDO,
  * commands, garbage), then the ADC, the encoder's step and the inputs of the
- * tick's sample. A HAL of its own (no CMocka) records what the controller
+ * tick's sample; an encoder step of 127 is a tick off the bus (bus-off: no
+ * frame in or out). A HAL of its own (no CMocka) records what the controller
  * does, and after every tick the machine's rules must hold:
  *   - the drive is written once per tick, and off (zero speed) in FAULT and
  *     in any NMT state but operational;
@@ -29,6 +30,7 @@ static struct {
     uint32_t drive_writes;
     int32_t velocity;
     bool enable;
+    bool bus_off;
 } hal;
 
 void hal_init(void) {}
@@ -48,11 +50,12 @@ uint32_t hal_peer_silence_ticks(void) { return 0; }
 bool hal_can_send(const struct can_frame *frame)
 {
     (void)frame;
-    return true;
+    return !hal.bus_off;
 }
+bool hal_can_bus_off(void) { return hal.bus_off; }
 bool hal_can_receive(struct can_frame *frame)
 {
-    if (!hal.rx_full)
+    if (!hal.rx_full || hal.bus_off)
         return false;
     *frame = hal.rx;
     hal.rx_full = false;
@@ -72,6 +75,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         memcpy(hal.rx.data, d + 2, 8);
         hal.rx_full = (d[1] & 0x08u) == 0; /* now and then a tick without a frame */
         encoder += (int8_t)d[10];
+        hal.bus_off = d[10] == 0x7F;
         hal.sample = (hal_sample_t){ .adc_counts = (int32_t)((int8_t)d[11]) * 4096,
                                      .encoder_counts = encoder,
                                      .inputs = (uint8_t)(d[11] & 0x0Fu) == 0x0F ? 0x01 : 0,

@@ -25,6 +25,12 @@ static can_status_t mem_send(can_port_t *port, const struct can_frame *frame)
     memset(copy.data + copy.can_dlc, 0, (size_t)(CAN_MAX_DLEN - copy.can_dlc));
     copy.__pad = copy.__res0 = copy.len8_dlc = 0;
     port->stats.tx_frames++;
+    /* A frame the loss model takes never reached the wire: no receiver and no
+     * tap (a bus monitor) sees it, and the sender cannot tell. */
+    if (bus->drop && bus->drop(bus->drop_ctx, port, &copy)) {
+        bus->dropped++;
+        return CAN_OK;
+    }
     if (bus->tap)
         bus->tap(bus->tap_ctx, port, &copy);
     can_status_t status = CAN_OK;
@@ -72,6 +78,12 @@ can_port_t *can_mem_port_open(can_mem_bus_t *bus, const char *name)
     port->backend = bus;
     port->name = name;
     return port;
+}
+
+void can_mem_set_drop(can_mem_bus_t *bus, can_drop_fn drop, void *ctx)
+{
+    bus->drop = drop;
+    bus->drop_ctx = ctx;
 }
 
 void can_mem_set_tap(can_mem_bus_t *bus, can_tap_fn tap, void *ctx)

@@ -55,4 +55,9 @@ uint32_t hal_peer_silence_ticks(void);
 bool hal_can_send(const struct can_frame *frame);
 bool hal_can_receive(struct can_frame *frame);
 
+/* The CAN controller is bus-off (ISO 11898-1: its transmit error counter
+ * passed 255): it neither sends nor receives until it has recovered. A port
+ * that cannot tell says false. */
+bool hal_can_bus_off(void);
+
 #endif /* HAL_H */

@@ -15,6 +15,7 @@ typedef struct {
     uint8_t drive_seq;
     struct can_frame fifo[HAL_SIM_FIFO_LEN];
     uint32_t head, tail;     /* free-running; count = tail - head */
+    bool bus_off;            /* injected: off the bus, nothing in or out */
     hal_sim_stats_t stats;
 } hal_sim_t;
 
@@ -24,6 +25,11 @@ void hal_sim_attach(can_port_t *port)
 {
     sim = (hal_sim_t){ 0 };
     sim.port = port;
+}
+
+void hal_sim_set_bus_off(bool off)
+{
+    sim.bus_off = off;
 }
 
 const hal_sim_stats_t *hal_sim_stats(void)
@@ -82,6 +88,10 @@ void hal_sim_tick(void)
         return;
     struct can_frame f;
     while (can_recv(sim.port, &f) == CAN_OK) {
+        if (sim.bus_off) { /* a bus-off controller takes no part in the bus */
+            sim.stats.bus_off_lost++;
+            continue;
+        }
         sim.stats.rx_frames++;
         /* An RTR frame on a plant id is the plant's and malformed (the decoder
          * refuses it); an extended id is nobody's here and goes on. */
@@ -119,7 +129,7 @@ uint32_t hal_peer_silence_ticks(void)
 
 bool hal_can_send(const struct can_frame *frame)
 {
-    if (sim.port == NULL) {
+    if (sim.port == NULL || sim.bus_off) {
         sim.stats.tx_failed++;
         return false;
     }
@@ -139,6 +149,11 @@ void hal_drive_write(int32_t velocity_nm_per_s, bool enable)
     proto_encode_drive_cmd(&f, &m);
     sim.stats.drive_cmds++;
     hal_can_send(&f);
+}
+
+bool hal_can_bus_off(void)
+{
+    return sim.bus_off;
 }
 
 bool hal_can_receive(struct can_frame *frame)

@@ -17,6 +17,7 @@
 #ifndef HAL_SIM_H
 #define HAL_SIM_H
 
+#include <stdbool.h>  /* bool */
 #include <stdint.h>   /* uint32_t */
 #include "can_port.h" /* can_port_t */
 
@@ -34,6 +35,7 @@ typedef struct {
     uint32_t tx_frames;      /* frames sent (drive commands included) */
     uint32_t tx_failed;      /* sends the port refused or could not deliver */
     uint32_t drive_cmds;     /* DRIVE_CMD frames sent */
+    uint32_t bus_off_lost;   /* frames that passed while the port was bus-off */
 } hal_sim_stats_t;
 
 /* Attach the firmware's port (NULL detaches) and reset ticks, sample, FIFO, stats. */
@@ -41,5 +43,10 @@ void hal_sim_attach(can_port_t *port);
 /* The 1 kHz timer interrupt: ticks++, then drain the port. */
 void hal_sim_tick(void);
 const hal_sim_stats_t *hal_sim_stats(void);
+/* Fault injection: the CAN controller goes bus-off (true) or has recovered
+ * (false). While off, every frame on the port is lost both ways, sends fail
+ * and hal_can_bus_off() says so (the 128 x 11 recessive bits of ISO
+ * 11898-1's recovery are the caller's to time). */
+void hal_sim_set_bus_off(bool off);
 
 #endif /* HAL_SIM_H */

@@ -96,13 +96,16 @@ typedef enum { /* HOST_CMD.command */
 #define PROTO_EMCY_NO_ERROR 0x0000U      /* error reset */
 #define PROTO_EMCY_DRIVE_FAULT 0x5000U   /* device hardware: the drive reported a fault */
 #define PROTO_EMCY_SENSOR_LOST 0x7300U   /* sensor: sensor frames missing */
-#define PROTO_EMCY_SENSOR_RANGE 0x7310U  /* sensor: ADC at its rail (saturated) */
+#define PROTO_EMCY_ENCODER 0x7305U       /* incremental sensor: the position jumped (CiA 402) */
+#define PROTO_EMCY_SENSOR_RANGE 0x7310U  /* sensor: ADC at its rail (saturated, or an open bridge) */
 #define PROTO_EMCY_HEARTBEAT 0x8130U     /* heartbeat of the plant lost */
+#define PROTO_EMCY_BUS_OFF 0x8140U       /* recovered from bus-off (sent once back on the bus) */
 #define PROTO_EMCY_PROTOCOL 0x8210U      /* PDO not processed: length error */
 #define PROTO_EMCY_STALL 0x8611U         /* following error: commanded motion, none seen */
 #define PROTO_EMCY_TRAVEL_LIMIT 0x8612U  /* reference limit: switch or soft limit */
 #define PROTO_EMCY_OVERLOAD 0xFF01U      /* force above the load cell's rating */
 #define PROTO_EMCY_ESTOP 0xFF02U         /* emergency stop input */
+#define PROTO_EMCY_HOST_LOST 0xFF03U     /* the console's heartbeat lost while the machine worked */
 
 /* Why a host command was refused. The controller answers every refused
  * HOST_CMD with an EMCY of code PROTO_EMCY_REFUSED(reason), the refused

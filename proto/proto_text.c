@@ -35,13 +35,16 @@ const char *proto_emcy_name(uint16_t code)
     case PROTO_EMCY_NO_ERROR: return "no_error";
     case PROTO_EMCY_DRIVE_FAULT: return "drive_fault";
     case PROTO_EMCY_SENSOR_LOST: return "sensor_lost";
+    case PROTO_EMCY_ENCODER: return "encoder_jump";
     case PROTO_EMCY_SENSOR_RANGE: return "sensor_range";
     case PROTO_EMCY_HEARTBEAT: return "heartbeat_lost";
+    case PROTO_EMCY_BUS_OFF: return "bus_off";
     case PROTO_EMCY_PROTOCOL: return "protocol_error";
     case PROTO_EMCY_STALL: return "stall";
     case PROTO_EMCY_TRAVEL_LIMIT: return "travel_limit";
     case PROTO_EMCY_OVERLOAD: return "overload";
     case PROTO_EMCY_ESTOP: return "estop";
+    case PROTO_EMCY_HOST_LOST: return "host_lost";
     case PROTO_EMCY_REFUSED(PROTO_REFUSED_STATE): return "refused_state";
     case PROTO_EMCY_REFUSED(PROTO_REFUSED_NO_PLANT): return "refused_no_plant";
     case PROTO_EMCY_REFUSED(PROTO_REFUSED_CALIBRATION): return "refused_calibration";

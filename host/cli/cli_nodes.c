@@ -783,6 +783,7 @@ int cli_console(int argc, char **argv)
     /* A plant process may start after this one: wait for it as long as for
      * a silent bus (syncs are the controller's milliseconds). */
     console_set_plant_wait(&c, (uint32_t)(wait_s * 1e3));
+    console_set_heartbeat(&c, (uint32_t)s->hp.v[HPARAM_HOST_HEARTBEAT_MS]);
     cli_catch_stop_signals();
 
     int64_t last_frame_ns = paced_now_ns();

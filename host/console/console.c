@@ -7,6 +7,9 @@
 /* Syncs to wait for an answer before calling it lost. CiA 301 leaves SDO
  * timeouts to the application; 100 ms is far above one lockstep round trip. */
 #define SDO_TIMEOUT_SYNCS 100U
+/* A download is idempotent: on a lossy bus the request (or its answer) is
+ * sent again every SDO_RETRY_SYNCS within the timeout. */
+#define SDO_RETRY_SYNCS 25U
 #define START_TIMEOUT_SYNCS 100U
 #define BOOT_TIMEOUT_SYNCS 2000U
 #define PLANT_WAIT_SYNCS 2000U
@@ -45,12 +48,37 @@ bool console_finished(const console_t *c)
     return c->phase == CONSOLE_DONE || c->phase == CONSOLE_FAILED;
 }
 
+void console_set_heartbeat(console_t *c, uint32_t period_syncs)
+{
+    c->heartbeat_syncs = period_syncs;
+}
+
+void console_set_muted(console_t *c, bool muted)
+{
+    c->muted = muted;
+}
+
+/* Every frame the console sends goes through here. */
+static void console_send(console_t *c, const struct can_frame *f)
+{
+    if (c->muted)
+        return;
+    can_send(c->port, f);
+}
+
+static void send_heartbeat(console_t *c, uint8_t state)
+{
+    struct can_frame f;
+    proto_encode_heartbeat(&f, PROTO_NODE_HOST, &(proto_heartbeat_t){ .state = state });
+    console_send(c, &f);
+}
+
 static void send_cmd(console_t *c, uint8_t command, int32_t argument)
 {
     struct can_frame f;
     proto_host_cmd_t m = { command, argument };
     proto_encode_host_cmd(&f, &m);
-    can_send(c->port, &f);
+    console_send(c, &f);
 }
 
 void console_stop(console_t *c)
@@ -71,9 +99,11 @@ static void send_next_param(console_t *c)
     proto_sdo_t m = { PROTO_SDO_CCS_DOWNLOAD, param_table[c->next_param].od_index, 0,
                       (uint32_t)c->fw_values[c->next_param] };
     proto_encode_sdo(&f, PROTO_ID_SDO_RX(PROTO_NODE_CONTROLLER), &m);
-    can_send(c->port, &f);
+    console_send(c, &f);
+    if (!c->sdo_pending)
+        c->phase_since = c->syncs; /* a new request: its timeout starts */
     c->sdo_pending = true;
-    c->phase_since = c->syncs;
+    c->sdo_sent_at = c->syncs;
 }
 
 static void on_sdo(console_t *c, const proto_sdo_t *m)
@@ -96,7 +126,7 @@ static void on_sdo(console_t *c, const proto_sdo_t *m)
         return;
     }
     if (++c->next_param < PARAM_COUNT)
-        send_next_param(c);
+        send_next_param(c); /* sdo_pending is false: a new request */
     else
         set_phase(c, CONSOLE_START); /* START goes out once the plant is known alive */
 }
@@ -156,6 +186,8 @@ static void on_telem_motion(console_t *c, const proto_telem_motion_t *m)
     c->force_pending = false;
     if (!c->left_idle || !c->have_status)
         return; /* before the test: not part of the curve */
+    if (c->stats.controller_resets > 0)
+        return; /* a new boot's samples, on a new clock: not this test's */
     console_sample_t s = {
         .time_s = (double)(int32_t)(sample_tick(c, c->pending.time_ms) - c->start_tick) * 1e-3,
         .position_mm = m->position_nm * 1e-6,
@@ -219,13 +251,25 @@ static void dispatch(console_t *c, const struct can_frame *f)
     switch (f->can_id) {
     case PROTO_ID_SYNC:
         c->syncs++;
+        if (c->heartbeat_syncs > 0 && c->syncs % c->heartbeat_syncs == 0)
+            send_heartbeat(c, PROTO_HB_OPERATIONAL);
         return;
-    case PROTO_ID_HEARTBEAT(PROTO_NODE_CONTROLLER):
+    case PROTO_ID_HEARTBEAT(PROTO_NODE_CONTROLLER): {
+        proto_heartbeat_t m;
+        if ((err = proto_decode_heartbeat(f, PROTO_NODE_CONTROLLER, &m)) != PROTO_OK)
+            break;
         if (c->phase == CONSOLE_WAIT_BOOT) {
             set_phase(c, CONSOLE_CONFIGURE);
             send_next_param(c);
+        } else if (m.state == PROTO_HB_BOOTUP) {
+            /* A boot-up after ours: the controller reset (watchdog, power)
+             * and forgot the test, its parameters and its results. */
+            c->stats.controller_resets++;
+            if (!console_finished(c))
+                fail(c, "the controller reset during the test (a boot-up heartbeat): the test is lost");
         }
         return;
+    }
     case PROTO_ID_SDO_TX(PROTO_NODE_CONTROLLER): {
         proto_sdo_t m;
         if ((err = proto_decode_sdo(f, f->can_id, &m)) == PROTO_OK)
@@ -274,6 +318,11 @@ static void dispatch(console_t *c, const struct can_frame *f)
 void console_process(console_t *c)
 {
     struct can_frame f;
+    if (!c->booted) { /* CiA 301: a node announces itself once, at boot */
+        c->booted = true;
+        if (c->heartbeat_syncs > 0)
+            send_heartbeat(c, PROTO_HB_BOOTUP);
+    }
     while (can_recv(c->port, &f) == CAN_OK) {
         c->stats.frames++;
         dispatch(c, &f);
@@ -289,6 +338,9 @@ void console_process(console_t *c)
             char msg[160];
             snprintf(msg, sizeof msg, "no SDO answer from the controller for %s", param_table[c->next_param].key);
             fail(c, msg);
+        } else if (c->sdo_pending && c->syncs - c->sdo_sent_at >= SDO_RETRY_SYNCS) {
+            c->stats.sdo_retries++;
+            send_next_param(c);
         }
         break;
     case CONSOLE_START:

@@ -51,6 +51,8 @@ typedef struct {
     uint32_t samples;
     uint32_t emcys;
     uint32_t refusals;       /* EMCYs of refused commands (any node's commands) */
+    uint32_t controller_resets; /* boot-up heartbeats after the first */
+    uint32_t sdo_retries;    /* SDO requests sent again (no answer in SDO_RETRY_SYNCS) */
 } console_stats_t;
 
 typedef struct {
@@ -61,8 +63,12 @@ typedef struct {
     uint32_t syncs;           /* the console's clock */
     uint32_t phase_since;     /* syncs at the last phase change */
     uint32_t plant_wait_syncs; /* how long START waits for the controller to see its plant */
+    uint32_t heartbeat_syncs; /* heartbeat period; 0 = none */
+    bool booted;              /* boot-up heartbeat sent */
+    bool muted;               /* fault injection: nothing leaves the console */
     uint32_t next_param;
     bool sdo_pending;
+    uint32_t sdo_sent_at;     /* syncs when the pending request last went out */
     bool start_sent;
     /* controller state as last reported */
     proto_status_t status;
@@ -97,6 +103,13 @@ void console_process(console_t *c);
  * gives up; START goes out the moment it does. 2 000 unless set: in lockstep
  * the plant is there from the first tick, a plant process may come later. */
 void console_set_plant_wait(console_t *c, uint32_t syncs);
+/* The console's heartbeat (node PROTO_NODE_HOST): boot-up at its first
+ * process, then every period_syncs SYNCs; 0 (the default) sends none. The
+ * controller stops a running machine when it stops (host_timeout_ms). */
+void console_set_heartbeat(console_t *c, uint32_t period_syncs);
+/* Fault injection: a muted console sends nothing (its heartbeat and commands
+ * stop, as when its process hangs) and still records what it hears. */
+void console_set_muted(console_t *c, bool muted);
 /* DONE or FAILED. */
 bool console_finished(const console_t *c);
 /* Ask the controller to stop the crosshead now (operator stop). */

@@ -6,6 +6,8 @@
 #include "hal/hal_sim.h"                    /* hal_sim_attach, hal_sim_tick */
 #include "host/specimen/specimen_factory.h" /* specimen_create */
 
+static bool drop_frame(void *ctx, const can_port_t *sender, const struct can_frame *frame);
+
 void run_config_defaults(run_config_t *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
@@ -67,21 +69,92 @@ int run_open(run_t *r, const run_config_t *cfg, const console_events_t *events, 
     plant_init(&r->plant, &plant_cfg, r->specimen);
     plant_node_init(&r->plant_node, r->plant_port, &r->plant, &node_cfg);
     console_init(&r->console, r->host_port, s->fw, events);
+    console_set_heartbeat(&r->console, (uint32_t)s->hp.v[HPARAM_HOST_HEARTBEAT_MS]);
+    run_faults_from_params(&r->faults, &s->hp, r->cfg.seed);
+    if (r->faults.drop_below > 0 || r->faults.drop_from != UINT64_MAX)
+        can_mem_set_drop(&r->bus, drop_frame, r);
     return 0;
 }
 
-bool run_tick(run_t *r)
+/* A time in seconds as a run tick (1 ms); negative = never. */
+static uint64_t tick_at(double at_s)
 {
-    if (!r->powered) {
+    return at_s < 0.0 ? UINT64_MAX : (uint64_t)llround(at_s * 1e3);
+}
+
+static uint64_t tick_after(uint64_t from, double ms)
+{
+    return from == UINT64_MAX ? UINT64_MAX : from + (uint64_t)llround(ms);
+}
+
+void run_faults_from_params(run_faults_t *f, const hparams_t *hp, uint64_t seed)
+{
+    const double *v = hp->v;
+    *f = (run_faults_t){ 0 };
+    f->reset_from = tick_at(v[HPARAM_FAULT_CONTROLLER_RESET_AT_S]);
+    f->reset_until = tick_after(f->reset_from, v[HPARAM_FAULT_CONTROLLER_RESET_MS]);
+    f->bus_off_from = tick_at(v[HPARAM_FAULT_BUS_OFF_AT_S]);
+    f->bus_off_until = tick_after(f->bus_off_from, v[HPARAM_FAULT_BUS_OFF_MS]);
+    f->drop_from = tick_at(v[HPARAM_FAULT_BUS_DROP_AT_S]);
+    f->drop_until = tick_after(f->drop_from, v[HPARAM_FAULT_BUS_DROP_MS]);
+    f->host_stop_from = tick_at(v[HPARAM_FAULT_HOST_STOP_AT_S]);
+    /* p in [0, 1] of the 2^64 draws; 100 % must lose every frame */
+    double p = v[HPARAM_FAULT_BUS_DROP_PCT] * 1e-2;
+    f->drop_below = p >= 1.0 ? UINT64_MAX : (uint64_t)(p * 18446744073709551616.0);
+    /* its own stream: the loss model must not shift the specimen's or the load cell's */
+    rng_seed(&f->rng, seed ^ 0x6c6f73735f6275ULL);
+}
+
+static bool within(uint64_t t, uint64_t from, uint64_t until)
+{
+    return t >= from && t < until;
+}
+
+/* The loss model (can_mem_set_drop): every frame in a burst, and a random
+ * share of the others. One draw per frame, in send order: deterministic. */
+static bool drop_frame(void *ctx, const can_port_t *sender, const struct can_frame *frame)
+{
+    (void)sender;
+    (void)frame;
+    run_t *r = ctx;
+    if (within(r->ticks, r->faults.drop_from, r->faults.drop_until))
+        return true;
+    return r->faults.drop_below > 0 && rng_next_u64(&r->faults.rng) < r->faults.drop_below;
+}
+
+/* The controller's tick, unless it is down (a reset): then its CAN controller
+ * takes nothing from the bus, and it boots when the reset is over. */
+static void controller_tick(run_t *r)
+{
+    const run_faults_t *f = &r->faults;
+    if (within(r->ticks, f->reset_from, f->reset_until)) {
+        struct can_frame lost;
+        while (can_recv(r->fw_port, &lost) == CAN_OK) {
+        }
+        return;
+    }
+    if (!r->powered || r->ticks == f->reset_until) {
         /* Power-on at the first tick, so that a tap set after run_open() sees
-         * the boot-up heartbeat too. */
+         * the boot-up heartbeat too; after a reset, the same boot. */
         hal_sim_attach(r->fw_port);
         ctl_init();
         r->powered = true;
     }
+    hal_sim_set_bus_off(within(r->ticks, f->bus_off_from, f->bus_off_until));
     hal_sim_tick();
     ctl_tick();
-    plant_node_process(&r->plant_node);
+}
+
+bool run_tick(run_t *r)
+{
+    controller_tick(r);
+    /* The machine goes on when no SYNC came (the controller down or off the
+     * bus, the frame lost): the drive's watchdog is what stops it then. */
+    if (plant_node_process(&r->plant_node) == 0) {
+        plant_node_advance(&r->plant_node);
+        r->plant_ticks_without_sync++;
+    }
+    console_set_muted(&r->console, r->ticks >= r->faults.host_stop_from);
     console_process(&r->console);
     r->ticks++;
     return !console_finished(&r->console) && run_time_s(r) < r->cfg.max_time_s;

@@ -16,6 +16,19 @@
 #include "host/plant/plant_node.h"  /* plant_node_t */
 #include "host/common/settings.h"   /* settings_t */
 #include "host/specimen/specimen.h" /* specimen_t */
+#include "lib/rng.h"                /* rng_t */
+
+/* Faults of the bus and of whole nodes, which only the runner can stage (the
+ * plant's own are the plant's): in run ticks, [from, until), UINT64_MAX for
+ * never. From the fault_* host keys (hparams.def). */
+typedef struct {
+    uint64_t reset_from, reset_until;     /* the controller is down, then boots */
+    uint64_t bus_off_from, bus_off_until; /* its CAN controller is off the bus */
+    uint64_t drop_from, drop_until;       /* a burst: every frame lost */
+    uint64_t host_stop_from;              /* the console goes silent */
+    uint64_t drop_below;                  /* random loss: a frame is lost when a draw < this */
+    rng_t rng;                            /* the loss model's draws, from the run's seed */
+} run_faults_t;
 
 typedef struct {
     settings_t settings;
@@ -34,9 +47,13 @@ typedef struct {
     console_t console;
     uint64_t ticks;
     bool powered; /* the controller has booted (at the first tick) */
+    run_faults_t faults;
+    uint32_t plant_ticks_without_sync; /* machine ticks the plant stepped with no SYNC */
 } run_t;
 
 void run_config_defaults(run_config_t *cfg);
+/* The bus's and the nodes' faults of a run's host keys (checked before). */
+void run_faults_from_params(run_faults_t *f, const hparams_t *hp, uint64_t seed);
 /* The load cell's calibration into the controller's parameters (zero and span
  * counts, as a calibration certificate gives them), unless the user set it. */
 void run_calibrate(settings_t *s, const plant_config_t *plant_cfg);

@@ -46,6 +46,7 @@ int plant_config_from_params(plant_config_t *cfg, const hparams_t *hp,
         HPARAM_ADC_VREF_V, HPARAM_ADC_BITS, HPARAM_ADC_NOISE_UV, HPARAM_ADC_OFFSET_UV,
         HPARAM_FAULT_ESTOP_AT_S, HPARAM_FAULT_JAM_AT_S, HPARAM_FAULT_DRIVE_AT_S,
         HPARAM_FAULT_FORCE_SPIKE_AT_S, HPARAM_FAULT_FORCE_SPIKE_MS, HPARAM_FAULT_FORCE_SPIKE_PCT,
+        HPARAM_FAULT_ADC_SATURATE_AT_S, HPARAM_FAULT_ADC_OPEN_AT_S, HPARAM_FAULT_ENCODER_STUCK_AT_S,
     };
     double v[HPARAM_COUNT] = { 0 };
     for (size_t i = 0; i < sizeof used / sizeof used[0]; i++)
@@ -92,6 +93,9 @@ int plant_config_from_params(plant_config_t *cfg, const hparams_t *hp,
         .force_spike_at_s = v[HPARAM_FAULT_FORCE_SPIKE_AT_S],
         .force_spike_s = v[HPARAM_FAULT_FORCE_SPIKE_MS] * 1e-3,
         .force_spike_n = v[HPARAM_FAULT_FORCE_SPIKE_PCT] * 1e-2 * (double)capacity_n,
+        .adc_saturate_at_s = v[HPARAM_FAULT_ADC_SATURATE_AT_S],
+        .adc_open_at_s = v[HPARAM_FAULT_ADC_OPEN_AT_S],
+        .encoder_stuck_at_s = v[HPARAM_FAULT_ENCODER_STUCK_AT_S],
         .seed = PLANT_DEFAULT_SEED,
     };
     return plant_config_check(cfg, err, err_len);
@@ -127,6 +131,8 @@ int plant_config_check(const plant_config_t *c, char *err, size_t err_len)
         { "upper limit switch", c->limit_upper_m }, { "E-stop time", c->estop_at_s },
         { "jam time", c->jam_at_s }, { "drive fault time", c->drive_fault_at_s },
         { "force spike time", c->force_spike_at_s }, { "force spike", c->force_spike_n },
+        { "ADC saturation time", c->adc_saturate_at_s }, { "open bridge time", c->adc_open_at_s },
+        { "encoder stuck time", c->encoder_stuck_at_s },
     };
     for (size_t i = 0; i < sizeof finite / sizeof finite[0]; i++) {
         if (!isfinite(finite[i].v)) {
@@ -155,7 +161,8 @@ int plant_config_check(const plant_config_t *c, char *err, size_t err_len)
     }
     /* Times become int64 nanoseconds: keep them where that is exact enough. */
     const double times[] = { c->estop_at_s, c->jam_at_s, c->drive_fault_at_s, c->force_spike_at_s,
-                             c->force_spike_s };
+                             c->force_spike_s, c->adc_saturate_at_s, c->adc_open_at_s,
+                             c->encoder_stuck_at_s };
     for (size_t i = 0; i < sizeof times / sizeof times[0]; i++) {
         if (times[i] > 1e9) {
             snprintf(err, err_len, "plant: fault time %g s is beyond 1e9 s", times[i]);
@@ -197,10 +204,22 @@ static void sample(plant_t *p)
     t->force_spike = now >= p->spike_at_ns && now < p->spike_end_ns;
     t->measured_force_n = t->force_n + (t->force_spike ? p->cfg.force_spike_n : 0.0);
     plant_adc_sample_t adc = plant_loadcell_sample(&p->loadcell, t->measured_force_n);
+    /* An amplifier in saturation reads its positive rail; an open bridge, its
+     * negative one (the ADC's burn-out current sources pull an open input
+     * there, so that a broken wire cannot read as a plausible force). */
+    const int32_t rail = (int32_t)((1L << (p->cfg.loadcell.bits - 1)) - 1);
+    t->adc_fault = now >= p->adc_saturate_at_ns || now >= p->adc_open_at_ns;
+    if (now >= p->adc_open_at_ns)
+        adc = (plant_adc_sample_t){ .counts = -rail - 1, .saturated = true };
+    else if (now >= p->adc_saturate_at_ns)
+        adc = (plant_adc_sample_t){ .counts = rail, .saturated = true };
     t->adc_saturated = adc.saturated;
     p->sensors.adc_counts = adc.counts;
-    p->sensors.encoder_counts =
-        plant_encoder_counts(t->position_m, p->cfg.lead_m, p->cfg.encoder_counts_per_rev);
+    int32_t counts = plant_encoder_counts(t->position_m, p->cfg.lead_m, p->cfg.encoder_counts_per_rev);
+    if (now >= p->encoder_stuck_at_ns && !t->encoder_stuck)
+        p->encoder_stuck_counts = counts; /* the count it shows from now on */
+    t->encoder_stuck = now >= p->encoder_stuck_at_ns;
+    p->sensors.encoder_counts = t->encoder_stuck ? p->encoder_stuck_counts : counts;
     p->sensors.inputs = inputs_of(p);
 }
 
@@ -215,6 +234,9 @@ void plant_init(plant_t *p, const plant_config_t *cfg, specimen_t *specimen)
     p->spike_at_ns = at_ns(cfg->force_spike_at_s);
     p->spike_end_ns = cfg->force_spike_at_s < 0.0 ? INT64_MAX
                                                   : p->spike_at_ns + at_ns(cfg->force_spike_s);
+    p->adc_saturate_at_ns = at_ns(cfg->adc_saturate_at_s);
+    p->adc_open_at_ns = at_ns(cfg->adc_open_at_s);
+    p->encoder_stuck_at_ns = at_ns(cfg->encoder_stuck_at_s);
     p->truth.fracture_time_s = -1.0;
     sample(p);
 }

@@ -41,6 +41,9 @@ typedef struct {
     double force_spike_at_s;         /* load cell sees force_spike_n extra ... */
     double force_spike_s;            /* ... for this long */
     double force_spike_n;
+    double adc_saturate_at_s;        /* the ADC reads its positive rail for good */
+    double adc_open_at_s;            /* the bridge opens: the ADC reads its negative rail for good */
+    double encoder_stuck_at_s;       /* the encoder's count freezes for good */
     uint64_t seed;                   /* load-cell noise */
 } plant_config_t;
 
@@ -68,6 +71,8 @@ typedef struct {
     bool jammed;                /* crosshead blocked during the last step */
     bool force_spike;           /* spike in the last sample */
     bool adc_saturated;         /* last sample at or beyond a rail */
+    bool adc_fault;             /* the injected saturation or open bridge in the last sample */
+    bool encoder_stuck;         /* the injected frozen count in the last sample */
 } plant_truth_t;
 
 typedef struct {
@@ -78,6 +83,8 @@ typedef struct {
     int64_t time_ns;
     /* fault times in ns, INT64_MAX for never */
     int64_t estop_at_ns, jam_at_ns, drive_fault_at_ns, spike_at_ns, spike_end_ns;
+    int64_t adc_saturate_at_ns, adc_open_at_ns, encoder_stuck_at_ns;
+    int32_t encoder_stuck_counts; /* the count it froze at */
     plant_sensors_t sensors;
     plant_truth_t truth;
 } plant_t;

@@ -8,7 +8,8 @@ int plant_node_config_from_params(plant_node_config_t *cfg, const hparams_t *hp,
                                   size_t err_len)
 {
     static const hparam_id_t used[] = { HPARAM_PLANT_HEARTBEAT_MS, HPARAM_FAULT_HEARTBEAT_STOP_AT_S,
-                                        HPARAM_FAULT_SENSOR_STOP_AT_S };
+                                        HPARAM_FAULT_SENSOR_STOP_AT_S, HPARAM_FAULT_SENSOR_CORRUPT_AT_S,
+                                        HPARAM_FAULT_SENSOR_CORRUPT_MS, HPARAM_FAULT_SENSOR_CORRUPT_MODE };
     for (size_t i = 0; i < sizeof used / sizeof used[0]; i++) {
         const hparam_desc_t *d = &hparam_table[used[i]];
         double v = hp->v[used[i]];
@@ -23,10 +24,18 @@ int plant_node_config_from_params(plant_node_config_t *cfg, const hparams_t *hp,
         snprintf(err, err_len, "plant_heartbeat_ms = %g must be a whole number of ms (SYNCs)", hb);
         return -1;
     }
+    double mode = hp->v[HPARAM_FAULT_SENSOR_CORRUPT_MODE];
+    if (mode != 1.0 && mode != 2.0) {
+        snprintf(err, err_len, "fault_sensor_corrupt_mode = %g must be 1 (wrong length) or 2 (out of range)", mode);
+        return -1;
+    }
     *cfg = (plant_node_config_t){
         .heartbeat_ms = (uint32_t)hb,
         .heartbeat_stop_at_s = hp->v[HPARAM_FAULT_HEARTBEAT_STOP_AT_S],
         .sensor_stop_at_s = hp->v[HPARAM_FAULT_SENSOR_STOP_AT_S],
+        .sensor_corrupt_at_s = hp->v[HPARAM_FAULT_SENSOR_CORRUPT_AT_S],
+        .sensor_corrupt_s = hp->v[HPARAM_FAULT_SENSOR_CORRUPT_MS] * 1e-3,
+        .sensor_corrupt_mode = (uint8_t)mode,
     };
     return 0;
 }
@@ -44,12 +53,16 @@ void plant_node_init(plant_node_t *node, can_port_t *port, plant_t *plant,
         node->cfg.heartbeat_ms = 1; /* documented as >= 1; never divide by 0 */
     node->heartbeat_stop_ns = stop_ns(cfg->heartbeat_stop_at_s);
     node->sensor_stop_ns = stop_ns(cfg->sensor_stop_at_s);
+    node->corrupt_from_ns = stop_ns(cfg->sensor_corrupt_at_s);
+    node->corrupt_until_ns = cfg->sensor_corrupt_at_s < 0.0 ? INT64_MAX
+                                                            : node->corrupt_from_ns + stop_ns(cfg->sensor_corrupt_s);
 }
 
-/* Node time = SYNCs acted on x 1 ms. */
+/* Node time = ticks of machine time x 1 ms: SYNCs acted on, and the ticks that
+ * passed without one (plant_node_advance). */
 static int64_t now_ns(const plant_node_t *node)
 {
-    return (int64_t)node->stats.syncs * PLANT_NODE_TICK_NS;
+    return (int64_t)node->ticks * PLANT_NODE_TICK_NS;
 }
 
 static void send(plant_node_t *node, const struct can_frame *f)
@@ -84,6 +97,8 @@ static void on_drive_cmd(plant_node_t *node, const struct can_frame *f)
     node->stats.drive_cmds++;
 }
 
+static void heartbeat_due(plant_node_t *node);
+
 static void on_sync(plant_node_t *node, const struct can_frame *f, uint32_t *steps)
 {
     proto_sync_t sync;
@@ -105,6 +120,7 @@ static void on_sync(plant_node_t *node, const struct can_frame *f, uint32_t *ste
     }
     plant_step(node->plant, PLANT_NODE_TICK_S);
     node->stats.syncs++;
+    node->ticks++;
     (*steps)++;
 
     /* The sample counter advances with every sample taken, sent or not, so a
@@ -119,13 +135,42 @@ static void on_sync(plant_node_t *node, const struct can_frame *f, uint32_t *ste
             .inputs = s->inputs,
             .seq = seq,
         };
+        const int64_t now = now_ns(node);
+        const bool corrupt = now >= node->corrupt_from_ns && now < node->corrupt_until_ns;
+        if (corrupt && node->cfg.sensor_corrupt_mode == PLANT_CORRUPT_OUT_OF_RANGE) {
+            m.adc_counts = (1 << 23) - 1; /* AdcCounts' largest (24 bits): an amplifier gone wild ... */
+            m.encoder_counts = (int32_t)((uint32_t)m.encoder_counts + (1U << 30)); /* ... a counter that skipped */
+        }
         struct can_frame out;
         proto_encode_sensor(&out, &m);
+        if (corrupt && node->cfg.sensor_corrupt_mode == PLANT_CORRUPT_LENGTH)
+            out.can_dlc = 7; /* the last byte (inputs, seq) missing */
         send(node, &out);
         node->stats.sensor_tx++;
+        node->stats.sensor_corrupted += corrupt;
     }
-    if (node->stats.syncs % node->cfg.heartbeat_ms == 0)
+    heartbeat_due(node);
+}
+
+/* The heartbeat runs on the node's own timer: it goes on while SYNCs stop. */
+static void heartbeat_due(plant_node_t *node)
+{
+    if (node->ticks % node->cfg.heartbeat_ms == 0)
         send_heartbeat(node, PROTO_HB_OPERATIONAL);
+}
+
+void plant_node_advance(plant_node_t *node)
+{
+    /* A command that came without its SYNC is taken at the drive's own cycle:
+     * its watchdog is fed by commands, not by SYNCs. */
+    if (node->cmd_pending) {
+        plant_command(node->plant, node->cmd.velocity_nm_per_s * 1e-9, node->cmd.enable);
+        node->cmd_pending = false;
+    }
+    plant_step(node->plant, PLANT_NODE_TICK_S);
+    node->ticks++;
+    node->stats.ticks_without_sync++;
+    heartbeat_due(node);
 }
 
 uint32_t plant_node_process(plant_node_t *node)

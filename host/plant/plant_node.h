@@ -12,7 +12,8 @@
  * counted as malformed and dropped: it neither steps nor commands anything.
  * All node time is counted in SYNCs, never read from a clock, so a run is
  * deterministic. Faults: from heartbeat_stop_at_s (sensor_stop_at_s) of plant
- * time on, frames due at or after that time are not sent. */
+ * time on, frames due at or after that time are not sent; SENSOR frames due
+ * in [sensor_corrupt_at_s, + sensor_corrupt_s) go out corrupted. */
 #ifndef PLANT_NODE_H
 #define PLANT_NODE_H
 
@@ -27,10 +28,18 @@
 #define PLANT_NODE_TICK_NS 1000000 /* one SYNC period: 1 ms, the controller's tick */
 #define PLANT_NODE_TICK_S 1e-3
 
+typedef enum {
+    PLANT_CORRUPT_LENGTH = 1,       /* SENSOR frames 7 bytes long: they do not decode */
+    PLANT_CORRUPT_OUT_OF_RANGE = 2, /* ADC at its positive rail, encoder 2^30 counts on */
+} plant_corrupt_mode_t;
+
 typedef struct {
-    uint32_t heartbeat_ms;        /* heartbeat period, in SYNCs; >= 1 */
+    uint32_t heartbeat_ms;        /* heartbeat period, in ticks (ms); >= 1 */
     double heartbeat_stop_at_s;   /* negative = never */
     double sensor_stop_at_s;      /* negative = never */
+    double sensor_corrupt_at_s;   /* negative = never; SENSOR frames corrupted from then ... */
+    double sensor_corrupt_s;      /* ... for this long ... */
+    uint8_t sensor_corrupt_mode;  /* ... as plant_corrupt_mode_t says */
 } plant_node_config_t;
 
 typedef struct {
@@ -42,6 +51,8 @@ typedef struct {
     uint32_t drive_seq_gaps;     /* DRIVE_CMD seq not the successor of the last one */
     uint32_t sensor_tx;          /* SENSOR frames sent (a failed send is also in tx_errors) */
     uint32_t heartbeat_tx;       /* heartbeats sent, boot-up included (likewise) */
+    uint32_t sensor_corrupted;   /* SENSOR frames sent corrupted (fault injection) */
+    uint32_t ticks_without_sync; /* plant_node_advance() calls: machine time with no SYNC */
     uint32_t tx_errors;          /* sends refused or not delivered everywhere */
 } plant_node_stats_t;
 
@@ -50,6 +61,8 @@ typedef struct {
     plant_t *plant;
     plant_node_config_t cfg;
     int64_t heartbeat_stop_ns, sensor_stop_ns; /* INT64_MAX = never */
+    int64_t corrupt_from_ns, corrupt_until_ns;
+    uint64_t ticks;              /* machine time in ms: SYNCs acted on + ticks without one */
     bool booted;                 /* boot-up heartbeat done */
     bool cmd_pending;            /* a DRIVE_CMD since the last SYNC */
     proto_drive_cmd_t cmd;       /* the latest one */
@@ -73,6 +86,13 @@ void plant_node_init(plant_node_t *node, can_port_t *port, plant_t *plant,
 /* Drain the port and act on every frame in arrival order; returns the number
  * of physics steps taken (SYNCs acted on). */
 uint32_t plant_node_process(plant_node_t *node);
+
+/* A tick of machine time passed with no SYNC (the controller silent: reset,
+ * bus-off, the frame lost): the machine does not stop with it. The plant steps
+ * one tick on the drive's last command (one that came without its SYNC is
+ * taken now), whose watchdog counts; no SENSOR goes
+ * out (samples answer SYNCs); the heartbeat, on its own timer, does. */
+void plant_node_advance(plant_node_t *node);
 
 const plant_node_stats_t *plant_node_stats(const plant_node_t *node);
 

@@ -12,6 +12,8 @@
 #include <string.h>              /* strcpy */
 #include "dem_core/dumbbell.h"   /* dumbbell_compliance */
 #include "firmware/controller.h" /* ctl_view */
+#include "firmware/safety.h"     /* SAFETY_BIT */
+#include "hal/hal_sim.h"         /* hal_sim_stats */
 #include "host/lockstep/run.h"   /* run_* */
 #include "tests/test_util.h"     /* assert_near, assert_rel */
 #include "proto/proto_text.h"    /* proto_*_name */
@@ -257,13 +259,16 @@ static void run_fault(const fault_case_t *fc)
     assert_true(cause_tick > 0);
     assert_true(off_tick > 0);
     print_message("%s: cause at %.3f s, drive command off %ld tick(s) later, EMCY 0x%04X (%s)\n", fc->name,
-                  cause_tick * 1e-3, off_tick - cause_tick, run.console.fault_code,
-                  proto_emcy_name(run.console.fault_code));
+                  cause_tick * 1e-3, off_tick - cause_tick, run.console.status.fault_code,
+                  proto_emcy_name(run.console.status.fault_code));
     assert_true(off_tick - cause_tick <= (fc->ticks_allowed ? fc->ticks_allowed : 2));
     assert_true(power_off_tick > 0 && power_off_tick - off_tick <= 1);
     assert_int_equal(run.console.phase, CONSOLE_FAILED);
-    assert_int_equal(run.console.fault_code, fc->emcy);
+    /* the fault's code (the first cause by precedence) in STATUS and the
+     * controller; a second cause may add an EMCY of its own after it */
+    assert_int_equal(run.console.status.fault_code, fc->emcy);
     assert_int_equal(ctl_view()->fault_code, fc->emcy);
+    assert_true(run.console.stats.emcys >= 1);
     /* the motor really stopped: a few ticks on, the crosshead is at rest */
     for (int i = 0; i < 20; i++)
         run_tick(&run);
@@ -329,6 +334,188 @@ static void test_fault_stall(void **state)
     run_fault(&fc);
 }
 
+
+static void test_fault_host_lost(void **state)
+{
+    (void)state;
+    /* the console goes silent at 2 s, its last heartbeat went out just
+     * before; the controller's consumer time is 500 ms: 2.5 s, then 2 ticks */
+    fault_case_t fc = { "host lost", { "fault_host_stop_at_s=2", NULL }, PROTO_EMCY_HOST_LOST, 2.0 + 0.5, 0,
+                        2 };
+    run_fault(&fc);
+}
+
+static void test_fault_sensor_frames_wrong_length(void **state)
+{
+    (void)state;
+    /* 7-byte SENSOR frames from 2 s: they do not decode, so no sample is
+     * fresh; as frames lost: 5 ticks, then 2 */
+    fault_case_t fc = { "sensor frames of the wrong length", { "fault_sensor_corrupt_at_s=2", NULL },
+                        PROTO_EMCY_SENSOR_LOST, 2.0, 0, 5 + 2 };
+    run_fault(&fc);
+    assert_true(run.plant_node.stats.sensor_corrupted >= 5);
+}
+
+static void test_fault_sensor_values_out_of_range(void **state)
+{
+    (void)state;
+    /* the ADC at its rail and the encoder 2^30 counts on: both seen in the
+     * tick, the rail first by precedence, the jump's EMCY after it */
+    fault_case_t fc = { "sensor values out of range",
+                        { "fault_sensor_corrupt_at_s=2", "fault_sensor_corrupt_mode=2", NULL },
+                        PROTO_EMCY_SENSOR_RANGE, 2.0, 0, 0 };
+    run_fault(&fc);
+    assert_true(ctl_view()->fault_causes & SAFETY_BIT(SAFETY_ENCODER) ||
+                run.console.last_emcy.code == PROTO_EMCY_ENCODER);
+}
+
+static void test_fault_adc_saturated(void **state)
+{
+    (void)state;
+    fault_case_t fc = { "ADC saturated", { "fault_adc_saturate_at_s=2", NULL }, PROTO_EMCY_SENSOR_RANGE, 2.0, 0,
+                        0 };
+    run_fault(&fc);
+    assert_true(run.plant.truth.adc_fault);
+}
+
+static void test_fault_adc_open_circuit(void **state)
+{
+    (void)state;
+    fault_case_t fc = { "ADC open circuit", { "fault_adc_open_at_s=2", NULL }, PROTO_EMCY_SENSOR_RANGE, 2.0, 0,
+                        0 };
+    run_fault(&fc);
+    assert_int_equal(run.plant.sensors.adc_counts, -8388608);
+}
+
+static void test_fault_encoder_stuck(void **state)
+{
+    (void)state;
+    /* the count freezes at 2 s while the crosshead goes on at 5 mm/min: the
+     * following error reaches 0.1 mm within 1.2 s, which bounds the travel
+     * the controller cannot see */
+    fault_case_t fc = { "encoder stuck", { "fault_encoder_stuck_at_s=2", NULL }, PROTO_EMCY_STALL, 2.0, 0, 1200 + 2 };
+    run_fault(&fc);
+    assert_true(run.plant.truth.encoder_stuck);
+}
+
+/* Faults that cut the controller off from the drive (bus-off, a burst of lost
+ * frames, a reset): its command cannot reach the drive, so the drive's own
+ * watchdog (drive_watchdog_ms, 3) must stop the motor: the power stage off
+ * within watchdog + 1 ticks of the cause, the crosshead at rest soon after. */
+static long plant_power_off_after(const char *const sets[], double cause_at_s)
+{
+    static run_config_t cfg;
+    run_config_defaults(&cfg);
+    strcpy(cfg.specimen, "elastic");
+    for (int i = 0; sets[i]; i++)
+        set(&cfg, sets[i]);
+    open_run(&cfg);
+    long cause_tick = -1, off_tick = -1, tick = 0;
+    for (bool more = true; more && tick < 60000;) {
+        more = run_tick(&run);
+        tick++;
+        const plant_truth_t *t = plant_truth(&run.plant);
+        if (cause_tick < 0 && t->time_s >= cause_at_s - 1e-9) {
+            assert_true(t->drive_enabled); /* the motor was running when it struck */
+            cause_tick = tick;
+        }
+        if (cause_tick >= 0 && off_tick < 0 && !t->drive_enabled)
+            off_tick = tick;
+    }
+    assert_true(cause_tick > 0 && off_tick > 0);
+    run_settle(&run, NULL);
+    assert_near(run.plant.truth.velocity_m_per_s, 0.0, 1e-12);
+    assert_false(run.plant.truth.drive_enabled);
+    assert_int_equal(run.console.phase, CONSOLE_FAILED);
+    return off_tick - cause_tick;
+}
+
+static void test_fault_bus_off(void **state)
+{
+    (void)state;
+    const char *const sets[] = { "fault_bus_off_at_s=2", "fault_bus_off_ms=100", NULL };
+    long n = plant_power_off_after(sets, 2.0);
+    print_message("bus-off: drive power off %ld ticks after, EMCY 0x%04X once back\n", n, ctl_view()->fault_code);
+    assert_true(n <= 3 + 1);
+    /* reported when back on the bus, first of its causes */
+    assert_int_equal(ctl_view()->fault_code, PROTO_EMCY_BUS_OFF);
+    assert_int_equal(run.console.status.fault_code, PROTO_EMCY_BUS_OFF);
+    assert_true(hal_sim_stats()->bus_off_lost > 0);
+    run_close(&run);
+}
+
+static void test_fault_bus_burst(void **state)
+{
+    (void)state;
+    const char *const sets[] = { "fault_bus_drop_at_s=2", "fault_bus_drop_ms=50", NULL };
+    long n = plant_power_off_after(sets, 2.0);
+    print_message("50 ms burst: drive power off %ld ticks after, EMCY 0x%04X\n", n, ctl_view()->fault_code);
+    assert_true(n <= 3 + 1);
+    assert_int_equal(ctl_view()->fault_code, PROTO_EMCY_SENSOR_LOST);
+    assert_true(run.bus.dropped > 50 * 2); /* SYNC, DRIVE_CMD, telemetry: the controller's alone */
+    run_close(&run);
+}
+
+static void test_fault_controller_reset(void **state)
+{
+    (void)state;
+    const char *const sets[] = { "fault_controller_reset_at_s=2", "fault_controller_reset_ms=50", NULL };
+    long n = plant_power_off_after(sets, 2.0);
+    print_message("controller reset: drive power off %ld ticks after\n", n);
+    assert_true(n <= 3 + 1);
+    assert_int_equal(run.console.stats.controller_resets, 1);
+    assert_non_null(strstr(run.console.error, "controller reset"));
+    assert_true(run.plant_ticks_without_sync >= 50); /* the machine went on while it was down */
+    run_close(&run);
+}
+
+/* Random loss: at 1 % the test completes and its results are the clean run's
+ * within 0.5 %; at 10 % three drive commands in a row are lost within about
+ * a second (1e-3 a tick), the drive's watchdog stops it, and the controller
+ * reports drive_fault. Seeded: the same frames are lost every run. */
+static void test_bus_random_loss(void **state)
+{
+    (void)state;
+    static run_config_t cfg;
+    double clean[2], lossy[2];
+    for (int k = 0; k < 2; k++) {
+        run_config_defaults(&cfg);
+        strcpy(cfg.specimen, "elastic");
+        if (k == 1)
+            set(&cfg, "fault_bus_drop_pct=1");
+        open_run(&cfg);
+        while (run_tick(&run)) {
+        }
+        assert_int_equal(run.console.phase, CONSOLE_DONE);
+        double *r = k ? lossy : clean;
+        r[0] = run.console.results[PROTO_RES_PEAK_FORCE].value;
+        r[1] = run.console.results[PROTO_RES_MODULUS].value;
+        if (k == 1) {
+            print_message("1 %% loss: %u frames lost, %u telemetry samples missed, peak %.0f mN (clean %.0f)\n",
+                          run.bus.dropped, run.console.stats.telemetry_lost, r[0], clean[0]);
+            assert_true(run.bus.dropped > 300); /* of about 44 000 */
+            assert_true(run.console.stats.telemetry_lost > 0);
+        }
+        run_close(&run);
+    }
+    assert_rel(lossy[0], clean[0], 0.005);
+    assert_rel(lossy[1], clean[1], 0.005);
+
+    run_config_defaults(&cfg);
+    strcpy(cfg.specimen, "elastic");
+    set(&cfg, "fault_bus_drop_pct=10");
+    open_run(&cfg);
+    while (run_tick(&run)) {
+    }
+    run_settle(&run, NULL);
+    print_message("10 %% loss: %s\n", run.console.error);
+    assert_int_equal(run.console.phase, CONSOLE_FAILED);
+    assert_near(run.plant.truth.velocity_m_per_s, 0.0, 1e-12);
+    assert_false(run.plant.truth.drive_enabled);
+    assert_true(ctl_view()->fault_code == PROTO_EMCY_DRIVE_FAULT || ctl_view()->fault_code == PROTO_EMCY_SENSOR_LOST);
+    run_close(&run);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -338,6 +525,11 @@ int main(void)
         cmocka_unit_test(test_fault_soft_travel_limit), cmocka_unit_test(test_fault_limit_switch),
         cmocka_unit_test(test_fault_heartbeat),      cmocka_unit_test(test_fault_sensor_frames),
         cmocka_unit_test(test_fault_stall),
+        cmocka_unit_test(test_fault_host_lost),      cmocka_unit_test(test_fault_sensor_frames_wrong_length),
+        cmocka_unit_test(test_fault_sensor_values_out_of_range), cmocka_unit_test(test_fault_adc_saturated),
+        cmocka_unit_test(test_fault_adc_open_circuit), cmocka_unit_test(test_fault_encoder_stuck),
+        cmocka_unit_test(test_fault_bus_off),        cmocka_unit_test(test_fault_bus_burst),
+        cmocka_unit_test(test_fault_controller_reset), cmocka_unit_test(test_bus_random_loss),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

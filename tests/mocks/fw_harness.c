@@ -46,7 +46,7 @@ static void make_sample(void)
     if (counts > 8388607.0) counts = 8388607.0;
     if (counts < -8388608.0) counts = -8388608.0;
     fw_feed.adc_counts = fw_plant.adc_override ? fw_plant.adc_override : (int32_t)counts;
-    fw_feed.encoder_counts = (int32_t)floor(fw_plant.pos_nm / fw_nm_per_count());
+    fw_feed.encoder_counts = (int32_t)floor(fw_plant.pos_nm / fw_nm_per_count()) + fw_plant.encoder_offset_counts;
     fw_feed.inputs = fw_plant.inputs;
     fw_feed.seq = (uint8_t)(fw_plant.seq++ & 0x0FU);
 }
@@ -92,6 +92,13 @@ void fw_boot(void)
     fw_feed = (hal_sample_t){ 0 };
     ctl_init();
     make_sample(); /* the first tick already finds a sample */
+}
+
+void fw_place(double pos_nm)
+{
+    fw_plant.pos_nm = pos_nm;
+    fw_plant.start_nm = pos_nm;
+    make_sample(); /* the sample waiting for the first tick: no jump from 0 */
 }
 
 void fw_step(void)

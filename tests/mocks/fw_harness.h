@@ -43,6 +43,7 @@ typedef struct {
     uint32_t silence;        /* what hal_peer_silence_ticks() says next */
     uint8_t seq;
     int32_t adc_override;    /* when != 0, the ADC reads this */
+    int32_t encoder_offset_counts; /* added to the encoder's count (a skipped counter) */
 } fw_plant_t;
 
 extern fw_plant_t fw_plant;
@@ -50,6 +51,9 @@ extern hal_sample_t fw_feed; /* the sample the next tick reads */
 
 /* Default plant, mock reset, ctl_init(). */
 void fw_boot(void);
+/* Right after fw_boot(): the crosshead is at pos_nm (and the specimen's
+ * start there), as if it had been there at power-on (an encoder never jumps). */
+void fw_place(double pos_nm);
 void fw_step(void);
 void fw_steps(uint32_t n);
 /* Step until the controller's state is `state` or n ticks passed; true if reached. */

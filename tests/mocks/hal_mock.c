@@ -93,6 +93,11 @@ bool hal_can_send(const struct can_frame *frame)
     return !hal_mock.tx_fail;
 }
 
+bool hal_can_bus_off(void)
+{
+    return hal_mock.bus_off;
+}
+
 bool hal_can_receive(struct can_frame *frame)
 {
     if (hal_mock.rx_head == hal_mock.rx_tail)

@@ -32,6 +32,7 @@ typedef struct {
     uint32_t tx_count;
     uint32_t tx_lost;
     bool tx_fail;              /* hal_can_send() returns false (frames still recorded) */
+    bool bus_off;              /* what hal_can_bus_off() returns */
     /* bus in */
     struct can_frame rx[HAL_MOCK_RX_LEN];
     uint32_t rx_head, rx_tail;

@@ -83,8 +83,9 @@ static void test_unknown_and_foreign_frames(void **state)
     uint32_t rx = ctl_view()->frames_rx;
     struct can_frame f = { .can_id = 0x301, .can_dlc = 8 }; /* RPDO2 of node 1: nothing there */
     hal_mock_rx_push(&f);
-    f.can_id = PROTO_ID_HEARTBEAT(PROTO_NODE_HOST);        /* the console's heartbeat */
+    f.can_id = PROTO_ID_HEARTBEAT(PROTO_NODE_HOST);        /* the console's heartbeat: consumed */
     f.can_dlc = 1;
+    f.data[0] = PROTO_HB_OPERATIONAL;
     hal_mock_rx_push(&f);
     f.can_id = 0x201 | CAN_EFF_FLAG;                         /* extended id: not ours */
     hal_mock_rx_push(&f);
@@ -92,7 +93,8 @@ static void test_unknown_and_foreign_frames(void **state)
     hal_mock_rx_push(&f);
     fw_step();
     assert_int_equal(ctl_view()->frames_unknown, 1);
-    assert_int_equal(ctl_view()->frames_foreign, 3);
+    assert_int_equal(ctl_view()->frames_foreign, 2);
+    assert_int_equal(ctl_view()->host_heartbeats, 1);
     assert_int_equal(ctl_view()->frames_rx, rx + 4);
     assert_int_equal(ctl_view()->state, PROTO_STATE_JOG);
     assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 1); /* the unknown one */

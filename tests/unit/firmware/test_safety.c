@@ -227,13 +227,14 @@ static void test_drive_fault_overload_and_adc_rail(void **state)
     clear_and_expect(PROTO_STATE_IDLE);
 
     /* At the default calibration the rail is 19.5 kN: overload and rail both
-     * trip, one EMCY each, the overload first by precedence. */
+     * trip, one EMCY each, the rail first by precedence (a railed ADC's
+     * force is no measurement: saturation or an open bridge, not a load). */
     boot_and_jog(100000);
     fw_plant.adc_override = 8388607;
     assert_true(ticks_to_motor_off(10) <= 2);
     assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 2);
-    assert_int_equal(ctl_view()->fault_code, PROTO_EMCY_OVERLOAD);
-    assert_true(ctl_view()->fault_causes & SAFETY_BIT(SAFETY_SENSOR_RANGE));
+    assert_int_equal(ctl_view()->fault_code, PROTO_EMCY_SENSOR_RANGE);
+    assert_true(ctl_view()->fault_causes & SAFETY_BIT(SAFETY_OVERLOAD));
 
     /* A 4 kN span puts the rail (7.8 kN) below the overload: the rail alone. */
     fw_boot();
@@ -379,6 +380,111 @@ static void test_fault_while_idle_and_two_causes(void **state)
     clear_and_expect(PROTO_STATE_IDLE);
 }
 
+
+/* The console's heartbeat: not watched until it first comes; then, while the
+ * machine works (a jog here), silence beyond HOST_TIMEOUT_MS stops it with
+ * EMCY 0xFF03; standing idle, the console may go. */
+static void send_host_heartbeat(void)
+{
+    struct can_frame f;
+    proto_encode_heartbeat(&f, PROTO_NODE_HOST, &(proto_heartbeat_t){ .state = PROTO_HB_OPERATIONAL });
+    hal_mock_rx_push(&f);
+}
+
+static void test_host_lost_while_working_only(void **state)
+{
+    (void)state;
+    const uint32_t timeout = (uint32_t)param_get(PARAM_HOST_TIMEOUT_MS);
+    assert_int_equal(timeout, 500);
+    /* never heard: a console without a heartbeat is not watched */
+    boot_and_jog(100000);
+    fw_steps(2 * timeout);
+    assert_true(hal_mock.drive_enable);
+    assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 0);
+
+    /* heard, then silent: the motor stops at timeout + 1 ticks of silence */
+    boot_and_jog(100000);
+    send_host_heartbeat();
+    fw_step(); /* heard in this tick */
+    uint32_t n = 0;
+    while (hal_mock.drive_enable && n < 2 * timeout) {
+        fw_step();
+        n++;
+    }
+    assert_int_equal(n, timeout + 1);
+    assert_int_equal(the_one_emcy(PROTO_EMCY_HOST_LOST), (int32_t)timeout + 1);
+    /* the cause goes with the motion: the console, back, may clear the fault */
+    clear_and_expect(PROTO_STATE_IDLE);
+
+    /* heartbeats on time keep a jog going; idle, silence is no fault */
+    boot_and_jog(100000);
+    for (int i = 0; i < 8; i++) {
+        send_host_heartbeat();
+        fw_steps(timeout / 2);
+    }
+    assert_true(hal_mock.drive_enable);
+    fw_send_cmd(PROTO_CMD_STOP, 0);
+    fw_steps(20);
+    assert_false(hal_mock.drive_enable);
+    hal_mock_tx_clear();
+    fw_steps(3 * timeout);
+    assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 0);
+    assert_true(ctl_view()->state != PROTO_STATE_FAULT);
+}
+
+/* Bus-off: the motor command is off in the tick that sees it (the drive's own
+ * watchdog stops the motor, as the command cannot reach it); the EMCYs that
+ * could not go out are sent once back on the bus, the bus-off's (0x8140,
+ * "recovered from bus-off") first. */
+static void test_bus_off_reported_when_back(void **state)
+{
+    (void)state;
+    boot_and_jog(100000);
+    hal_mock.bus_off = true;
+    hal_mock.tx_fail = true; /* the port refuses every frame */
+    assert_true(ticks_to_motor_off(10) <= 1);
+    assert_int_equal(ctl_view()->state, PROTO_STATE_FAULT);
+    assert_int_equal(ctl_view()->fault_code, PROTO_EMCY_BUS_OFF);
+    fw_plant.sensor_on = false; /* off the bus: no samples either */
+    fw_steps(50);
+    assert_false(hal_mock.drive_enable);
+    hal_mock_tx_clear();
+    hal_mock.bus_off = false;
+    hal_mock.tx_fail = false;
+    fw_plant.sensor_on = true;
+    fw_step();
+    assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 2);
+    proto_emcy_t m;
+    assert_int_equal(proto_decode_emcy(hal_mock_tx_nth(EMCY_ID, 0), PROTO_NODE_CONTROLLER, &m), PROTO_OK);
+    assert_int_equal(m.code, PROTO_EMCY_BUS_OFF);
+    assert_int_equal(proto_decode_emcy(hal_mock_tx_nth(EMCY_ID, 1), PROTO_NODE_CONTROLLER, &m), PROTO_OK);
+    assert_int_equal(m.code, PROTO_EMCY_SENSOR_LOST);
+    fw_steps(20);
+    assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 2); /* once each */
+    clear_and_expect(PROTO_STATE_IDLE);
+}
+
+/* A position that jumps further in a tick than four times the top speed
+ * allows (50 um at least) is no reading: EMCY 0x7305 in the tick; a fast but
+ * possible move is none. */
+static void test_encoder_jump(void **state)
+{
+    (void)state;
+    boot_and_jog(100000);
+    fw_plant.encoder_offset_counts = 1 << 20; /* one leadscrew turn: 5 mm at once */
+    assert_true(ticks_to_motor_off(10) <= 2);
+    int32_t v = the_one_emcy(PROTO_EMCY_ENCODER);
+    assert_true(v > 4900000 && v < 5100000); /* the step, in nm */
+    fw_plant.encoder_offset_counts = 0;
+
+    /* 40 um in one tick (within the 66.7 um of 1 000 mm/min x 4): no fault */
+    boot_and_jog(100000);
+    fw_plant.encoder_offset_counts = (int32_t)(40000.0 / 4.76837158203125);
+    fw_steps(5);
+    assert_true(hal_mock.drive_enable);
+    assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -394,6 +500,9 @@ int main(void)
         cmocka_unit_test(test_limit_switch_then_jog_away),
         cmocka_unit_test(test_soft_limit),
         cmocka_unit_test(test_fault_while_idle_and_two_causes),
+        cmocka_unit_test(test_host_lost_while_working_only),
+        cmocka_unit_test(test_bus_off_reported_when_back),
+        cmocka_unit_test(test_encoder_jump),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

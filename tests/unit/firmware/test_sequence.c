@@ -194,8 +194,7 @@ static void test_a_whole_test_on_a_scripted_plant(void **state)
     fw_plant.break_mN = 10900;
     fw_plant.noise_mN = 20;
     fw_plant.offset_mN = 500;
-    fw_plant.pos_nm = 1000000; /* the crosshead starts 1 mm up */
-    fw_plant.start_nm = 1000000;
+    fw_place(1000000); /* the crosshead starts 1 mm up */
     fw_steps(10);
     int32_t start = ctl_view()->position_nm;
     hal_mock_tx_clear();
