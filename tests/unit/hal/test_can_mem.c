@@ -106,11 +106,52 @@ static void test_ports_bounded(void **state)
     assert_null(can_mem_port_open(&bus, "one too many"));
 }
 
+
+/* The loss model takes a frame before anyone sees it: no receiver, no tap;
+ * the sender is told CAN_OK (a lossy link does not tell), the bus counts it. */
+static bool drop_odd(void *ctx, const can_port_t *sender, const struct can_frame *f)
+{
+    (void)sender;
+    (*(int *)ctx)++;
+    return f->data[0] & 1U;
+}
+
+static void test_loss_model(void **state)
+{
+    (void)state;
+    can_mem_bus_init(&bus);
+    can_port_t *a = can_mem_port_open(&bus, "a");
+    can_port_t *b = can_mem_port_open(&bus, "b");
+    int asked = 0;
+    taps = 0;
+    can_mem_set_tap(&bus, tap, NULL);
+    can_mem_set_drop(&bus, drop_odd, &asked);
+    for (uint8_t i = 0; i < 10; i++) {
+        struct can_frame f = frame(0x100, 1, i);
+        assert_int_equal(can_send(a, &f), CAN_OK);
+    }
+    assert_int_equal(asked, 10);
+    assert_int_equal(bus.dropped, 5);
+    assert_int_equal(taps, 5);
+    struct can_frame got;
+    for (uint8_t i = 0; i < 10; i += 2) {
+        assert_int_equal(can_recv(b, &got), CAN_OK);
+        assert_int_equal(got.data[0], i);
+    }
+    assert_int_equal(can_recv(b, &got), CAN_EMPTY);
+    /* a malformed frame is refused before the model is asked */
+    struct can_frame bad = frame(0x100, 1, 0);
+    bad.can_dlc = 9;
+    assert_int_equal(can_send(a, &bad), CAN_EINVAL);
+    assert_int_equal(asked, 10);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_order_and_no_echo), cmocka_unit_test(test_malformed_refused),
         cmocka_unit_test(test_overrun_counted), cmocka_unit_test(test_ports_bounded),
+        cmocka_unit_test(test_loss_model),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -61,6 +61,16 @@ static void controller_answers(void)
     }
 }
 
+
+/* One answer to the request the console has out now. */
+static void controller_answers_once(void)
+{
+    struct can_frame r;
+    proto_encode_sdo(&r, PROTO_ID_SDO_TX(PROTO_NODE_CONTROLLER),
+                     &(proto_sdo_t){ PROTO_SDO_SCS_DOWNLOAD, param_table[con.next_param].od_index, 0, 0 });
+    send(&r);
+}
+
 /* Boot, configure, report the plant alive: the console sends START. */
 static int setup(void **state)
 {
@@ -117,11 +127,153 @@ static void test_a_refusal_of_another_command_is_not_the_consoles(void **state)
     assert_int_equal(con.phase, CONSOLE_RUNNING);
 }
 
+
+static void send_sync(void)
+{
+    struct can_frame f;
+    proto_encode_sync(&f, &(proto_sync_t){ 1 });
+    send(&f);
+}
+
+/* What the console sent: heartbeats (their states) and other frames. */
+static int drain_heartbeats(uint8_t *last_state, int *others)
+{
+    int n = 0;
+    struct can_frame f;
+    while (can_recv(controller, &f) == CAN_OK) {
+        proto_heartbeat_t hb;
+        if (proto_decode_heartbeat(&f, PROTO_NODE_HOST, &hb) == PROTO_OK) {
+            n++;
+            *last_state = hb.state;
+        } else {
+            (*others)++;
+        }
+    }
+    return n;
+}
+
+/* The console's heartbeat: boot-up first, then every period's SYNC; muted,
+ * nothing leaves it, yet it still hears the controller. */
+static void test_heartbeat_and_mute(void **state)
+{
+    (void)state;
+    can_mem_bus_init(&bus);
+    console_port = can_mem_port_open(&bus, "console");
+    controller = can_mem_port_open(&bus, "controller");
+    console_init(&con, console_port, values, NULL);
+    console_set_heartbeat(&con, 100);
+    console_process(&con);
+    uint8_t st = 0xFF;
+    int others = 0;
+    assert_int_equal(drain_heartbeats(&st, &others), 1);
+    assert_int_equal(st, PROTO_HB_BOOTUP);
+    int beats = 0;
+    for (int i = 1; i <= 350; i++) {
+        send_sync();
+        console_process(&con);
+        beats += drain_heartbeats(&st, &others);
+    }
+    assert_int_equal(beats, 3);
+    assert_int_equal(st, PROTO_HB_OPERATIONAL);
+    console_set_muted(&con, true);
+    for (int i = 0; i < 300; i++) {
+        send_sync();
+        console_process(&con);
+    }
+    assert_int_equal(drain_heartbeats(&st, &others), 0);
+    assert_int_equal(others, 0);
+    assert_int_equal(con.syncs, 650); /* it still listens */
+}
+
+/* A second boot-up of the controller during the test: the test is lost, and
+ * the new boot's samples (a new clock) are not recorded as this test's. */
+static uint32_t samples_seen;
+static void count_sample(void *ctx, const console_sample_t *smp)
+{
+    (void)ctx;
+    (void)smp;
+    samples_seen++;
+}
+
+static void test_controller_reset_ends_the_test(void **state)
+{
+    (void)state;
+    send_status(PROTO_STATE_PULL, PROTO_FLAG_PEER_OK);
+    console_process(&con);
+    assert_int_equal(con.phase, CONSOLE_RUNNING);
+    samples_seen = 0;
+    con.events = (console_events_t){ .sample = count_sample };
+    struct can_frame f;
+    proto_encode_telem_force(&f, &(proto_telem_force_t){ .force_mN = 1000, .time_ms = 1002, .seq = 1,
+                                                          .state = PROTO_STATE_PULL });
+    send(&f);
+    proto_encode_telem_motion(&f, &(proto_telem_motion_t){ .position_nm = 5000, .extension_nm = 4000 });
+    send(&f);
+    console_process(&con);
+    assert_int_equal(samples_seen, 1);
+    proto_encode_heartbeat(&f, PROTO_NODE_CONTROLLER, &(proto_heartbeat_t){ PROTO_HB_BOOTUP });
+    send(&f);
+    console_process(&con);
+    assert_int_equal(con.phase, CONSOLE_FAILED);
+    assert_int_equal(con.stats.controller_resets, 1);
+    assert_non_null(strstr(con.error, "controller reset"));
+    proto_encode_telem_force(&f, &(proto_telem_force_t){ .force_mN = 0, .time_ms = 2, .seq = 1,
+                                                          .state = PROTO_STATE_IDLE });
+    send(&f);
+    proto_encode_telem_motion(&f, &(proto_telem_motion_t){ .position_nm = 5000, .extension_nm = 0 });
+    send(&f);
+    console_process(&con);
+    assert_int_equal(samples_seen, 1);
+}
+
+/* An SDO download without an answer goes out again every 25 SYNCs, and the
+ * console gives up only after 100; an answer to any of the tries will do. */
+static void test_sdo_sent_again_on_a_lossy_bus(void **state)
+{
+    (void)state;
+    can_mem_bus_init(&bus);
+    console_port = can_mem_port_open(&bus, "console");
+    controller = can_mem_port_open(&bus, "controller");
+    console_init(&con, console_port, values, NULL);
+    struct can_frame f;
+    proto_encode_heartbeat(&f, PROTO_NODE_CONTROLLER, &(proto_heartbeat_t){ PROTO_HB_OPERATIONAL });
+    send(&f);
+    console_process(&con);
+    assert_int_equal(con.phase, CONSOLE_CONFIGURE);
+    int requests = 0;
+    for (int i = 0; i < 60; i++) { /* the controller hears nothing (lost) */
+        while (can_recv(controller, &f) == CAN_OK)
+            requests++;
+        send_sync();
+        console_process(&con);
+    }
+    while (can_recv(controller, &f) == CAN_OK)
+        requests++;
+    assert_int_equal(requests, 1 + 2); /* the first, then at 25 and 50 */
+    assert_int_equal(con.stats.sdo_retries, 2);
+    assert_int_equal(con.next_param, 0);
+    assert_int_equal(con.phase, CONSOLE_CONFIGURE);
+    controller_answers_once();
+    console_process(&con);
+    assert_int_equal(con.next_param, 1);
+    for (int i = 0; i < 120; i++) { /* now silent for good: it gives up at 100 */
+        send_sync();
+        console_process(&con);
+        while (can_recv(controller, &f) == CAN_OK) {
+        }
+    }
+    assert_int_equal(con.phase, CONSOLE_FAILED);
+    assert_non_null(strstr(con.error, "no SDO answer"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_a_refused_start_fails_with_its_reason, setup),
         cmocka_unit_test_setup(test_a_refusal_of_another_command_is_not_the_consoles, setup),
+        cmocka_unit_test(test_heartbeat_and_mute),
+        cmocka_unit_test_setup(test_controller_reset_ends_the_test, setup),
+        cmocka_unit_test(test_sdo_sent_again_on_a_lossy_bus),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -5,6 +5,7 @@
 #include <stdint.h>                         /* int32_t */
 #include <cmocka.h>                         /* test runner and asserts */
 #include <math.h>                           /* fabs, llround */
+#include <stdlib.h>                         /* abs */
 #include <string.h>                         /* strstr */
 #include "dem_core/dumbbell.h"              /* dumbbell_default */
 #include "hal/hal.h"                        /* HAL_IN_* */
@@ -342,6 +343,46 @@ static void runs_are_reproducible(void **state)
     sc->ops->destroy(sc);
 }
 
+
+/* The load cell's faults: a saturated amplifier reads the positive rail, an
+ * open bridge the negative one (burn-out current), from their time on and
+ * whatever the force; the encoder stuck at 0.1 s keeps that count while the
+ * crosshead goes on. */
+static void sensor_faults(void **state)
+{
+    (void)state;
+    plant_config_t c;
+    config(&c);
+    c.adc_saturate_at_s = 0.100;
+    plant_t p;
+    plant_init(&p, &c, NULL);
+    run_until(&p, 0.099, 1e-3, true);
+    assert_true(abs(plant_sensors(&p)->adc_counts) < 100000);
+    assert_false(plant_truth(&p)->adc_fault);
+    run_until(&p, 0.100, 1e-3, true);
+    assert_int_equal(plant_sensors(&p)->adc_counts, 8388607);
+    assert_true(plant_truth(&p)->adc_fault && plant_truth(&p)->adc_saturated);
+
+    config(&c);
+    c.adc_open_at_s = 0.050;
+    c.adc_saturate_at_s = 0.100; /* an open bridge wins: nothing reaches the amplifier */
+    plant_init(&p, &c, NULL);
+    run_until(&p, 0.200, 1e-3, true);
+    assert_int_equal(plant_sensors(&p)->adc_counts, -8388608);
+
+    config(&c);
+    c.encoder_stuck_at_s = 0.100;
+    plant_init(&p, &c, NULL);
+    run_until(&p, 0.100, 1e-3, true);
+    int32_t counts = plant_sensors(&p)->encoder_counts;
+    double x = plant_truth(&p)->position_m;
+    assert_true(counts > 0);
+    run_until(&p, 0.300, 1e-3, true);
+    assert_int_equal(plant_sensors(&p)->encoder_counts, counts);
+    assert_true(plant_truth(&p)->position_m > x + 0.19e-3); /* 1 mm/s for 0.2 s */
+    assert_true(plant_truth(&p)->encoder_stuck);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -352,6 +393,7 @@ int main(void)
         cmocka_unit_test_setup(limit_switches, setup),
         cmocka_unit_test_setup(estop_cuts_drive_power, setup),
         cmocka_unit_test_setup(jam_stalls_the_crosshead, setup),
+        cmocka_unit_test_setup(sensor_faults, setup),
         cmocka_unit_test_setup(drive_fault_injection, setup),
         cmocka_unit_test_setup(watchdog_shows_as_drive_fault, setup),
         cmocka_unit_test_setup(force_spike_window, setup),

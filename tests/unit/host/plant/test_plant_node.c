@@ -385,6 +385,89 @@ static void node_config_refuses_bad_values(void **state)
     assert_non_null(strstr(err, "fault_sensor_stop_at_s"));
 }
 
+
+/* Corrupted SENSOR frames in [10 ms, 15 ms): mode 1 sends them 7 bytes long
+ * (they fail to decode, the 5 samples are lost to the controller); mode 2
+ * sends whole frames whose values are out of range (the ADC at its positive
+ * rail, the encoder 2^30 counts on). Before and after, good samples. */
+static void sensor_corruption(void **state)
+{
+    (void)state;
+    for (int mode = 1; mode <= 2; mode++) {
+        hparams_t hp;
+        hparams_defaults(&hp);
+        hp.v[HPARAM_FAULT_SENSOR_CORRUPT_AT_S] = 0.010;
+        hp.v[HPARAM_FAULT_SENSOR_CORRUPT_MS] = 5;
+        hp.v[HPARAM_FAULT_SENSOR_CORRUPT_MODE] = mode;
+        bench_configure(&hp);
+        bench_start();
+        plant_node_process(&b.node);
+        drain();
+        int good = 0, bad = 0;
+        for (int i = 1; i <= 30; i++) {
+            seen_t s = tick(true, 83333, true);
+            const bool corrupt = i >= 10 && i < 15;
+            if (mode == 1) {
+                assert_int_equal(s.sensors, !corrupt);
+                assert_int_equal(s.others, corrupt);
+            } else {
+                assert_int_equal(s.sensors, 1);
+                const plant_sensors_t *truth = plant_sensors(&b.plant);
+                if (corrupt) {
+                    assert_int_equal(s.sensor.adc_counts, 8388607);
+                    assert_int_equal((int64_t)s.sensor.encoder_counts - truth->encoder_counts, 1 << 30);
+                } else {
+                    assert_int_equal(s.sensor.encoder_counts, truth->encoder_counts);
+                }
+            }
+            good += !corrupt;
+            bad += corrupt;
+        }
+        assert_int_equal(plant_node_stats(&b.node)->sensor_corrupted, 5);
+        assert_int_equal(good, 25);
+        assert_int_equal(bad, 5);
+    }
+    hparams_t hp;
+    hparams_defaults(&hp);
+    hp.v[HPARAM_FAULT_SENSOR_CORRUPT_MODE] = 3;
+    char err[200] = "";
+    assert_int_equal(plant_node_config_from_params(&b.ncfg, &hp, err, sizeof err), -1);
+    assert_non_null(strstr(err, "fault_sensor_corrupt_mode"));
+}
+
+/* Without SYNCs the machine goes on: plant_node_advance steps the physics on
+ * the last command (one that came without its SYNC too), sends no SENSOR,
+ * keeps the heartbeat on time; with the commands gone, the drive's watchdog
+ * (3 ms) disables it and the crosshead stops. */
+static void machine_goes_on_without_sync(void **state)
+{
+    (void)state;
+    plant_node_process(&b.node);
+    drain();
+    for (int i = 1; i <= 50; i++)
+        tick(true, 83333, true);
+    double x0 = plant_truth(&b.plant)->position_m;
+    send_drive(83333, true); /* its SYNC is lost */
+    assert_int_equal(plant_node_process(&b.node), 0);
+    int hb = 0, sensors = 0;
+    for (int i = 51; i <= 300; i++) {
+        plant_node_advance(&b.node);
+        seen_t s = drain();
+        hb += s.heartbeats;
+        sensors += s.sensors;
+    }
+    assert_int_equal(sensors, 0);
+    assert_int_equal(hb, 3); /* at 100, 200 and 300 ms: the heartbeat's own timer */
+    assert_int_equal(plant_node_stats(&b.node)->ticks_without_sync, 250);
+    const plant_truth_t *t = plant_truth(&b.plant);
+    assert_close(t->time_s, 0.300, 1e-12);
+    assert_true(t->watchdog_fault);
+    assert_false(t->drive_enabled);
+    assert_close(t->velocity_m_per_s, 0.0, 0.0);
+    /* it moved on for the watchdog's 3 ms and its braking, not for 250 ms */
+    assert_true(t->position_m > x0 && t->position_m < x0 + 83333e-9 * 0.010);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -401,6 +484,8 @@ int main(void)
         cmocka_unit_test_setup(heartbeat_stop_at_zero_is_silent, setup),
         cmocka_unit_test_setup(stream_gaps_are_counted, setup),
         cmocka_unit_test_setup(node_config_refuses_bad_values, setup),
+        cmocka_unit_test_setup(sensor_corruption, setup),
+        cmocka_unit_test_setup(machine_goes_on_without_sync, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
