@@ -598,6 +598,10 @@ int cli_plant(int argc, char **argv)
            ns->sensor_tx, who, ns->drive_cmds, who, ns->malformed);
     printf("%s: sync_counter_gaps %u\n%s: drive_seq_gaps %u\n%s: tx_errors %u\n", who, ns->sync_counter_gaps,
            who, ns->drive_seq_gaps, who, ns->tx_errors);
+    /* The ground truth at the end: where the crosshead stands, whether it moves. */
+    const plant_truth_t *truth = plant_truth(&plant);
+    printf("%s: crosshead_position %.6f mm\n%s: crosshead_velocity %.6f mm/s\n%s: drive_enabled %d\n", who,
+           truth->position_m * 1e3, who, truth->velocity_m_per_s * 1e3, who, truth->drive_enabled);
     /* The tick kept (or not): the plant's own time per step against the budget. */
     const plant_timing_t *t = &pp.timing;
     paced_summary_t step, answer;

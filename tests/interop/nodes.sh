@@ -6,7 +6,7 @@
 # each node's report in OUTDIR/{plant,firmware,console}.txt. Exit status: the console's.
 # With $PLANT_LATE_S the plant starts that many seconds after the others (the
 # console must wait for it, as an operator's PC waits for a machine switched
-# on late).
+# on late). With $FIRMWARE_LINGER_S the firmware outlives the console so long.
 set -u
 [ $# -ge 3 ] || { echo "usage: $0 TENSILE BUS OUTDIR [FIRMWARE-OPTION]... -- [TEST-OPTION]..." >&2; exit 2; }
 tensile=$1 bus=$2 out=$3
@@ -36,6 +36,9 @@ fi
 echo "$plant $firmware $console" > "$out/pids" # plant firmware console, for a test to poke
 wait "$console"
 rc=$?
+# With $FIRMWARE_LINGER_S the firmware runs on that long after the console
+# ended (a test of what it does when its console is gone).
+[ -n "${FIRMWARE_LINGER_S:-}" ] && sleep "$FIRMWARE_LINGER_S"
 kill -TERM "$firmware" 2>/dev/null
 wait "$firmware"
 # The plant leaves by itself 1 s after the last SYNC (--idle-exit 1); one that
