@@ -419,10 +419,18 @@ static can_status_t udp_recv(can_port_t *port, struct can_frame *frame)
             continue;
         }
         /* With MSG_TRUNC, n is the datagram's real length. */
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
         can_udp_err_t err = (size_t)n > CAN_UDP_MAX_DATAGRAM
             ? CAN_UDP_E_MSGPACK
             : can_udp_decode(udp->zone, buf, (size_t)n, frame, &udp->last_timestamp);
         if (err != CAN_UDP_OK) {
+            /* What a stranger's datagram costs the node: the proof that none
+             * can take a tick from it (docs/transports.md). */
+            clock_gettime(CLOCK_MONOTONIC, &t1);
+            int64_t ns = (int64_t)(t1.tv_sec - t0.tv_sec) * 1000000000 + (t1.tv_nsec - t0.tv_nsec);
+            if (ns > (int64_t)udp->stats.refused_max_ns)
+                udp->stats.refused_max_ns = ns > UINT32_MAX ? UINT32_MAX : (uint32_t)ns;
             count_drop(udp, err);
             continue;
         }

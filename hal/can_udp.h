@@ -67,6 +67,7 @@ typedef struct {
     uint32_t bad_frame;   /* CAN_UDP_E_FRAME */
     uint32_t fd_ignored;  /* CAN_UDP_E_FD */
     uint32_t send_errors; /* sendto failed (see errno at the time) */
+    uint32_t refused_max_ns; /* the longest decode of a datagram that was refused */
 } can_udp_stats_t;
 
 typedef struct {

@@ -77,6 +77,7 @@ static void print_port_stats(const char *who, const can_link_t *link)
         printf("%s: udp_own_dropped %u\n%s: udp_bad_datagrams %u (not msgpack %u, key %u, type %u, frame %u)\n",
                who, u->own, who, u->not_msgpack + u->bad_key + u->bad_type + u->bad_frame, u->not_msgpack,
                u->bad_key, u->bad_type, u->bad_frame);
+        printf("%s: udp_refused_decode_max %.1f us\n", who, u->refused_max_ns * 1e-3);
     }
 }
 
