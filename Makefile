@@ -123,6 +123,15 @@ $(BENCH_BIN): $(BUILD)/bench/%: bench/%.c $(BUILD)/libtensile.a
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) $(LDFLAGS) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)
 
+# The soak (make soak, not in make test): tests/soak/, tools/soak.sh.
+SOAK_BIN := $(BUILD)/tests/soak/soak_run
+$(SOAK_BIN): $(BUILD)/%: %.c $(BUILD)/libtensile.a
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_HOST) $(LDFLAGS) -o $@ $(filter %.c %.o %.a,$^) $(LDLIBS_HOST)
+.PHONY: soak
+soak: deps all $(SOAK_BIN)
+	@tools/soak.sh
+
 # Fuzzing (fuzz/, clang's libFuzzer with ASan and UBSan): make fuzz runs each
 # target for FUZZ_SECONDS (or FUZZ_RUNS inputs) from its committed corpus
 # (fuzz/corpus/NAME), new inputs kept in $(BUILD)/fuzz/corpus-NAME.

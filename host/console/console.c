@@ -11,6 +11,10 @@
  * sent again every SDO_RETRY_SYNCS within the timeout. */
 #define SDO_RETRY_SYNCS 25U
 #define START_TIMEOUT_SYNCS 100U
+/* Back in IDLE with a result frame missing (lost on the bus): ask for the set
+ * again (PROTO_CMD_RESULTS) every RESULTS_RETRY_SYNCS, RESULTS_TRIES times. */
+#define RESULTS_RETRY_SYNCS 100U
+#define RESULTS_TRIES 5U
 #define BOOT_TIMEOUT_SYNCS 2000U
 #define PLANT_WAIT_SYNCS 2000U
 
@@ -149,6 +153,9 @@ static void on_status(console_t *c, const proto_status_t *m)
         fail(c, msg);
     } else if (m->state == PROTO_STATE_IDLE && c->results_complete) {
         set_phase(c, CONSOLE_DONE);
+    } else if (m->state == PROTO_STATE_IDLE && !c->idle_seen) {
+        c->idle_seen = true; /* the results should be complete by now: see console_process */
+        c->idle_since = c->syncs;
     }
 }
 
@@ -353,6 +360,17 @@ void console_process(console_t *c)
                     "or did it refuse to start?");
         } else if (c->start_sent && waited > START_TIMEOUT_SYNCS) {
             fail(c, "the controller did not start the test");
+        }
+        break;
+    case CONSOLE_RUNNING:
+        if (c->idle_seen && !c->results_complete && c->syncs - c->idle_since > RESULTS_RETRY_SYNCS) {
+            if (c->results_requests >= RESULTS_TRIES) {
+                fail(c, "the controller's result set stayed incomplete (frames lost?)");
+                break;
+            }
+            send_cmd(c, PROTO_CMD_RESULTS, 0);
+            c->results_requests++;
+            c->idle_since = c->syncs;
         }
         break;
     default:

@@ -74,6 +74,9 @@ typedef struct {
     proto_status_t status;
     bool have_status;
     bool left_idle;
+    bool idle_seen;           /* back in IDLE after the test ... */
+    uint32_t idle_since;      /* ... since this sync (or the last request for the results) */
+    uint32_t results_requests; /* PROTO_CMD_RESULTS sent for a set a lost frame left incomplete */
     uint32_t start_tick;      /* controller tick when the test left IDLE */
     /* telemetry pairing */
     bool force_pending;
