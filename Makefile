@@ -134,9 +134,28 @@ $(BUILD)/fuzz/fuzz_udp: fuzz/fuzz_udp.c hal/can_udp.c
 $(BUILD)/fuzz/fuzz_csv: fuzz/fuzz_csv.c host/specimen/csv_curve.c
 $(BUILD)/fuzz/fuzz_proto: fuzz/fuzz_proto.c $(PROTO_SRC)
 $(BUILD)/fuzz/fuzz_controller: fuzz/fuzz_controller.c $(PROTO_SRC) $(FW_SRC)
-$(FUZZ_BIN):
+$(filter-out $(BUILD)/fuzz/fuzz_cli,$(FUZZ_BIN)):
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_FLAGS) -o $@ $(filter %.c,$^) -lmsgpackc -lcsv -lm
+# fuzz_cli: the real `tensile` (main renamed tensile_main) on the whole host
+# side, its objects built once each in $(BUILD)/fuzz/obj/ (instrumented, no
+# OpenMP); the linker's --wrap puts the stops where parsing ends (fuzz_cli.c).
+FUZZ_OBJ_FLAGS := $(CSTD) -g -O1 -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all $(DEPS)
+FUZZ_CLI_OBJ   := $(patsubst %.c,$(BUILD)/fuzz/obj/%.o,$(LIB_SRC) $(PROTO_SRC) $(FW_SRC) $(HAL_SRC) $(SIM_SRC) \
+                    $(DEM_SRC) $(HOST_SRC) host/cli/main.c)
+FUZZ_CLI_WRAP  := cli_parse_number cli_test_option cli_out_dir cli_catch_stop_signals paced_pin_cpu \
+                  run_open run_specimen_create can_open outfile_open
+$(BUILD)/fuzz/obj/%.o: %.c
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_OBJ_FLAGS) -c $< -o $@
+$(BUILD)/fuzz/obj/host/cli/main.o: FUZZ_OBJ_FLAGS += -Dmain=tensile_main
+# The DEM core's CPU dispatch is gcc's (clang 14 lacks "x86-64-v3"); never run here.
+$(BUILD)/fuzz/obj/dem_core/%.o: dem_core/%.c
+	@mkdir -p $(@D)
+	$(CC) $(CSTD) -g -O1 -Wno-psabi $(DEPS) -c $< -o $@
+$(BUILD)/fuzz/fuzz_cli: fuzz/fuzz_cli.c $(FUZZ_CLI_OBJ)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_FLAGS) -o $@ $< $(FUZZ_CLI_OBJ) $(FUZZ_CLI_WRAP:%=-Wl,--wrap=%) -lmsgpackc -lcsv -lm
 .PHONY: fuzz
 fuzz: $(FUZZ_BIN)
 	@tools/fuzz.sh $(FUZZ_BIN)

@@ -1,7 +1,7 @@
 /* settings.c - parse, check and list every key of a run (see settings.h). */
 #include "settings.h"
 #include <errno.h>             /* errno */
-#include <math.h>              /* llround, isfinite */
+#include <math.h>              /* round, isfinite */
 #include <stdlib.h>            /* strtod */
 #include <string.h>            /* strchr, strlen */
 #include "firmware/analysis.h" /* analysis_window_check */
@@ -88,8 +88,10 @@ int settings_assign(settings_t *s, const char *assignment, char *err, size_t err
         const param_desc_t *d = &param_table[pid];
         char lo[32], hi[32];
         double stored = v * d->scale;
-        double rounded = (double)llround(stored);
-        if (stored < d->min - 0.5 || stored > d->max + 0.5) {
+        /* The range holds the value as stored, after rounding: max + 0.5
+         * passed a check of the unrounded value and was stored as max + 1. */
+        double rounded = round(stored);
+        if (rounded < d->min || rounded > d->max) {
             snprintf(err, err_len, "%s: %s%s%s is outside %s..%s%s%s", key, text, unit_gap(d->unit), d->unit,
                      fmt_user(lo, sizeof lo, d->min, d->scale), fmt_user(hi, sizeof hi, d->max, d->scale),
                      unit_gap(d->unit), d->unit);
