@@ -626,7 +626,6 @@ __attribute__((noinline)) void dem_force_bonds_parallel(dem_t *d, double *strain
         if (sigma >= b->sn[k] || tau >= b->ss[k]) {
             note_break(d, k, sigma >= b->sn[k] ? 1 : 2);
             fnb = pfx = pfy = pfz = mbx = mby = mbz = mt = 0.0;
-            pf2 = mb2 = 0.0;
             if (strain2 != NULL && u < 0.0) /* a contact now */
                 e += kn * u * u + fc2 / ks;
         } else if (strain2 != NULL) {

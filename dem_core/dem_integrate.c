@@ -179,11 +179,11 @@ __attribute__((noinline)) double dem_integrate(dem_t *d, bool energy)
     if (energy) {
         /* 1/2 m v(n-1/2).v(n+1/2): the leapfrog's own kinetic energy at step n,
          * which it conserves exactly for linear springs. */
-        double ke = 0.0;
+        double ke_sum = 0.0;
         for (size_t i = 0; i < nf; i++)
-            ke += d->ke_term[i];
-        d->energy.kinetic_j = 0.5 * ke;
-        d->energy.kinetic_real_j = 0.5 * ke / d->cfg.mass_scale;
+            ke_sum += d->ke_term[i];
+        d->energy.kinetic_j = 0.5 * ke_sum;
+        d->energy.kinetic_real_j = 0.5 * ke_sum / d->cfg.mass_scale;
     }
     memcpy(d->gv_last, d->gv, sizeof d->gv_last);
     memcpy(d->gw_last, d->gw, sizeof d->gw_last);

@@ -426,9 +426,9 @@ double dem_specimen_pull(dem_specimen_t *s, double elongation_m, double dt_s)
     st->qs_ratio = e.strain_j > 0.0 ? e.kinetic_j / e.strain_j : 0.0;
     if (s->nhist == s->hist_cap) {
         size_t cap = s->hist_cap ? 2 * s->hist_cap : 4096;
-        dem_specimen_sample_t *h = realloc(s->hist, cap * sizeof *h);
-        if (h != NULL) {
-            s->hist = h;
+        dem_specimen_sample_t *grown = realloc(s->hist, cap * sizeof *grown);
+        if (grown != NULL) {
+            s->hist = grown;
             s->hist_cap = cap;
         }
     }

@@ -62,11 +62,11 @@ typedef struct {
 
 static inline double gauss(void) /* Irwin-Hall, 12 uniforms: unit variance, bounded */
 {
-    static uint64_t rng = 88172645463325252ULL; /* xorshift64, the same sequence every run */
+    static uint64_t gauss_rng = 88172645463325252ULL; /* xorshift64, the same sequence every run */
     double s = 0;
     for (int i = 0; i < 12; i++) {
-        rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
-        s += (double)(rng >> 11) / 9007199254740992.0;
+        gauss_rng ^= gauss_rng << 13, gauss_rng ^= gauss_rng >> 7, gauss_rng ^= gauss_rng << 17;
+        s += (double)(gauss_rng >> 11) / 9007199254740992.0;
     }
     return s - 6.0;
 }

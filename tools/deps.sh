@@ -16,6 +16,7 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #   python3-canmatrix: a second reader of docs/tensile.dbc (tests/interop/test_dbc_canmatrix.sh)
 #   lammps: the reference code beside the DEM in make bench (tools/bench_lammps.sh)
 #   clang + libclang-rt-dev: the fuzz targets (fuzz/, libFuzzer) in make fuzz and make test
+#   cppcheck: the static analysis in make test (tools/cppcheck.sh, docs/lint.md)
 #   gcc-aarch64-linux-gnu + libc6-dev-arm64-cross (only recommended by the
 #     compiler) + qemu-user + the arm64 runtime libraries: the aarch64 build
 #     (tools/cross.mk) run under qemu-aarch64 (tests/cross/). The libraries
@@ -24,7 +25,7 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #     libc6:arm64 must have the native libc6's version, so apt may upgrade the
 #     native libc6 with it (a stable update); libgomp1 is for -fopenmp.
 optional="gcc-arm-none-eabi libnewlib-arm-none-eabi gnuplot-nox valgrind can-utils
-          user-mode-linux busybox-static python3-can python3-msgpack python3-canmatrix lammps clang libclang-rt-dev
+          user-mode-linux busybox-static python3-can python3-msgpack python3-canmatrix lammps clang libclang-rt-dev cppcheck
           gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libc6:arm64 libcmocka0:arm64
           libcsv3:arm64 libmsgpackc2:arm64 libgomp1:arm64"
 if [ "${TENSILE_DEPS:-all}" = all ]; then

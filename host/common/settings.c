@@ -86,12 +86,12 @@ int settings_assign(settings_t *s, const char *assignment, char *err, size_t err
     }
     if (pid != PARAM_COUNT) {
         const param_desc_t *d = &param_table[pid];
-        char lo[32], hi[32];
         double stored = v * d->scale;
         /* The range holds the value as stored, after rounding: max + 0.5
          * passed a check of the unrounded value and was stored as max + 1. */
         double rounded = round(stored);
         if (rounded < d->min || rounded > d->max) {
+            char lo[32], hi[32];
             snprintf(err, err_len, "%s: %s%s%s is outside %s..%s%s%s", key, text, unit_gap(d->unit), d->unit,
                      fmt_user(lo, sizeof lo, d->min, d->scale), fmt_user(hi, sizeof hi, d->max, d->scale),
                      unit_gap(d->unit), d->unit);

@@ -327,6 +327,7 @@ static void test_dbc_to_codec(void **state)
         for (int i = 0; i < m->signal_count; i++)
             if (m->signals[i].mux == index)
                 vs = &m->signals[i];
+        assert_non_null(vs); /* the DBC has a value signal for every result index */
         int32_t raw = (int32_t)rnd() / 2;
         uint8_t method = (uint8_t)(rnd() % PROTO_METHOD_COUNT), quality = (uint8_t)(rnd() & PROTO_QUALITY_MASK);
         dbc_encode(dbc_sig(m, "ResultIndex", -1), index, f.data);
