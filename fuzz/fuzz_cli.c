@@ -94,10 +94,13 @@ static void check_config(const run_config_t *cfg, char *err, size_t err_len)
     plant_node_config_t node;
     copy = *cfg;
     err[0] = '\0';
-    if (run_machine_config(&copy, &plant, &node, err, err_len) != 0)
+    if (run_machine_config(&copy, &plant, &node, err, err_len) != 0) {
         CHECK(err[0] != '\0');
-    else
+        if (getenv("FUZZ_CLI_VERBOSE"))
+            fprintf(real_stderr, "fuzz_cli: the machine's checks refuse: %s\n", err);
+    } else {
         check_settings(&copy.settings); /* the calibration too */
+    }
 }
 
 bool __wrap_cli_parse_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out)
@@ -244,6 +247,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fflush(stdout);
     const bool message = said_something();
     stderr = real_stderr;
+    if (getenv("FUZZ_CLI_VERBOSE")) /* what the command said, to read one input's run */
+        fprintf(real_stderr, "fuzz_cli: exit %d%s, stderr:\n%.*s", rc, stopped ? " (stopped)" : "",
+                (int)ftell(captured), captured_buf);
 
     /* 0: done (help, params, eds to stdout); 2: refused, with a message; the
      * stops make the command give up (2, or 3 for eds' file). */
