@@ -55,7 +55,6 @@ static bool stopped;   /* the command's parsing ended at one of the stops */
 /* Known, reported, not fixed here (host/cli/cli_nodes.c is another's work):
  * pin_cpu refuses --cpu 1.5 with exit 2 and no message. Remove this and the
  * corpus input firmware-cpu-frac checks the fix. */
-static bool cpu_fraction;
 
 static FILE *real_stderr; /* the fuzzer's own */
 
@@ -110,8 +109,6 @@ bool __wrap_cli_parse_number(const char *cmd, const char *opt, const char *text,
         CHECK(isfinite(*out) && *out >= lo && *out <= hi);
     else
         CHECK(said_something());
-    if (ok && strcmp(opt, "--cpu") == 0 && *out != (double)(int)*out)
-        cpu_fraction = true;
     return ok;
 }
 
@@ -234,13 +231,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     argv[argc] = NULL;
 
     /* getopt's state as a fresh process has it: optind = 0 makes glibc forget
-     * the previous argv (the subcommands then set optind = 1), opterr = 1. */
+     * the previous argv (as every subcommand does again), opterr = 1. */
     optind = 0;
     char *reset[] = { "tensile", NULL };
     (void)getopt(1, reset, "");
     opterr = 1;
     stopped = false;
-    cpu_fraction = false;
     rewind(captured);
     stderr = captured;
     const int rc = tensile_main(argc, argv);
@@ -255,7 +251,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
      * stops make the command give up (2, or 3 for eds' file). */
     if (!stopped) {
         CHECK(rc == CLI_EXIT_OK || rc == CLI_EXIT_USAGE);
-        if (rc != CLI_EXIT_OK && !cpu_fraction)
+        if (rc != CLI_EXIT_OK)
             CHECK(message);
     }
     for (int i = 1; i < argc; i++)

@@ -14,7 +14,7 @@ int cli_eds(int argc, char **argv)
     };
     const char *out = NULL;
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     while ((opt = getopt_long(argc, argv, "o:h", options, NULL)) != -1) {
         if (opt == 'o') {
             out = optarg;

@@ -91,8 +91,12 @@ static void print_rt(const char *who, const paced_rt_t *rt)
 static bool pin_cpu(const char *cmd, const char *arg)
 {
     double cpu;
-    if (!cli_parse_number(cmd, "--cpu", arg, 0, 1023, &cpu) || cpu != (int)cpu)
+    if (!cli_parse_number(cmd, "--cpu", arg, 0, 1023, &cpu))
         return false;
+    if (cpu != (int)cpu) {
+        fprintf(stderr, "tensile %s: --cpu wants a whole CPU number from 0 to 1023, got '%s'\n", cmd, arg);
+        return false;
+    }
     int err = paced_pin_cpu((int)cpu);
     if (err != 0) {
         fprintf(stderr, "tensile %s: --cpu %s: %s\n", cmd, arg, strerror(err));
@@ -222,7 +226,7 @@ int cli_firmware(int argc, char **argv)
     double rate_hz = 1000.0, duration_s = 0.0, bitrate = 1e6;
     bool realtime = true, stepped = false;
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "b:r:d:NB:Pc:h", options, NULL)) != -1) {
         switch (opt) {
@@ -456,7 +460,7 @@ int cli_plant(int argc, char **argv)
     bool realtime = true, stepped = false;
     char err[512];
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "b:s:p:S:i:Nc:r:Ph", options, NULL)) != -1) {
         int shared = cli_test_option("plant", opt, optarg, &cfg);
@@ -698,7 +702,7 @@ int cli_console(int argc, char **argv)
     bool quiet = false;
     char err[512];
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "b:o:s:p:S:m:w:B:qh", options, NULL)) != -1) {
         int shared = cli_test_option("console", opt, optarg, &cfg);

@@ -8,7 +8,7 @@ int cli_params(int argc, char **argv)
 {
     static const struct option options[] = { { "help", no_argument, NULL, 'h' }, { 0, 0, 0, 0 } };
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     while ((opt = getopt_long(argc, argv, "h", options, NULL)) != -1) {
         if (opt == 'h') {
             printf("usage: tensile params\n\nLists every KEY that `tensile run --set KEY=VALUE` takes, with its "

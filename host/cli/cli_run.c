@@ -170,7 +170,7 @@ int cli_run(int argc, char **argv)
     double vtk_every_s = 0.0;
     char err[512];
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "o:s:p:S:m:v:nqh", options, NULL)) != -1) {
         int shared = cli_test_option("run", opt, optarg, &cfg);
@@ -270,10 +270,10 @@ int cli_run(int argc, char **argv)
     }
     if (rc == CLI_EXIT_OK && want_plot)
         plot(out_dir, quiet);
-    if (!quiet)
+    if (!quiet) {
         results_write_report(stdout, c, s, specimen, (unsigned long long)cfg.seed, run_time_s(&run), notes);
-    if (!quiet)
         dem_speed(run.specimen, run_time_s(&run), wall_s);
+    }
     if (rc == CLI_EXIT_OK && c->phase != CONSOLE_DONE) {
         fprintf(stderr, "tensile run: test not completed: %s\n", c->error);
         rc = sig != 0 ? CLI_EXIT_SIGNAL + sig : CLI_EXIT_TEST_FAILED;
