@@ -395,6 +395,23 @@ static void count_drop(can_udp_t *udp, can_udp_err_t err)
     udp->port.stats.rx_malformed++;
 }
 
+/* splitmix64: small and good enough for a loss model (hal/ has no lib/). */
+static uint64_t loss_draw(can_udp_t *udp)
+{
+    uint64_t z = (udp->loss_state += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+
+void can_udp_set_rx_loss(can_udp_t *udp, double fraction, uint64_t seed)
+{
+    udp->loss_state = seed;
+    udp->loss_below = !(fraction > 0.0) ? 0
+                      : fraction >= 1.0 ? UINT64_MAX
+                                        : (uint64_t)(fraction * 18446744073709551616.0);
+}
+
 static can_status_t udp_recv(can_port_t *port, struct can_frame *frame)
 {
     can_udp_t *udp = udp_of(port);
@@ -432,6 +449,10 @@ static can_status_t udp_recv(can_port_t *port, struct can_frame *frame)
             if (ns > (int64_t)udp->stats.refused_max_ns)
                 udp->stats.refused_max_ns = ns > UINT32_MAX ? UINT32_MAX : (uint32_t)ns;
             count_drop(udp, err);
+            continue;
+        }
+        if (udp->loss_below != 0 && loss_draw(udp) < udp->loss_below) {
+            udp->stats.rx_lost_by_plan++;
             continue;
         }
         port->stats.rx_frames++;

@@ -68,6 +68,7 @@ typedef struct {
     uint32_t fd_ignored;  /* CAN_UDP_E_FD */
     uint32_t send_errors; /* sendto failed (see errno at the time) */
     uint32_t refused_max_ns; /* the longest decode of a datagram that was refused */
+    uint32_t rx_lost_by_plan; /* good frames dropped by the loss model (can_udp_set_rx_loss) */
 } can_udp_stats_t;
 
 typedef struct {
@@ -80,6 +81,8 @@ typedef struct {
     struct msgpack_zone *zone; /* the decoder's scratch memory, taken once at open */
     double last_timestamp;     /* of the last frame received, seconds */
     uint32_t kernel_drops;     /* the receive socket's SO_RXQ_OVFL count, last seen */
+    uint64_t loss_below;       /* the loss model: a frame is lost when a draw is below this */
+    uint64_t loss_state;       /* its generator (splitmix64) */
     can_udp_stats_t stats;
 } can_udp_t;
 
@@ -91,6 +94,12 @@ void can_udp_cfg_default(can_udp_cfg_t *cfg);
  * -ENOMEM, or what socket(), bind() or the group join said. */
 int can_udp_open(can_udp_t *udp, const can_udp_cfg_t *cfg);
 void can_udp_close(can_udp_t *udp);
+
+/* Fault injection (soaks, tests): from now on each good frame received is
+ * lost with probability fraction (0..1), draws seeded by seed; counted in
+ * stats.rx_lost_by_plan. A lossy network, on this receiver only, where the
+ * kernel has no netem to do it. 0 turns it off. */
+void can_udp_set_rx_loss(can_udp_t *udp, double fraction, uint64_t seed);
 
 /* The codec alone (no socket; for tests and tools).
  * Encode one frame as python-can's pack_message() would: returns the length,

@@ -52,9 +52,25 @@
 #define NODES_SENSOR_TIMEOUT_MS 100
 
 /* Open --bus, or say why not (the edge: codes become messages here). */
+/* --rx-loss PCT of a node: the share of good frames its UDP port drops
+ * (can_udp_set_rx_loss), for soaks where the kernel has no netem. */
+static double rx_loss_pct;
+
+static bool parse_rx_loss(const char *cmd, const char *arg)
+{
+    return cli_parse_number(cmd, "--rx-loss", arg, 0.0, 100.0, &rx_loss_pct);
+}
+
 static int open_bus(const char *cmd, can_link_t *link, const char *name)
 {
     can_open_status_t st = can_open(link, name, NULL, cmd);
+    if (st == CAN_OPEN_OK && rx_loss_pct > 0.0) {
+        if (link->spec.kind != CAN_LINK_UDP) {
+            fprintf(stderr, "tensile %s: --rx-loss is for a udp bus only\n", cmd);
+            return -1;
+        }
+        can_udp_set_rx_loss(&link->b.udp, rx_loss_pct * 1e-2, (uint64_t)cmd[0] * 0x100000001ULL);
+    }
     if (st == CAN_OPEN_OK)
         return 0;
     if (st == CAN_OPEN_E_SYS)
@@ -78,6 +94,8 @@ static void print_port_stats(const char *who, const can_link_t *link)
                who, u->own, who, u->not_msgpack + u->bad_key + u->bad_type + u->bad_frame, u->not_msgpack,
                u->bad_key, u->bad_type, u->bad_frame);
         printf("%s: udp_refused_decode_max %.1f us\n", who, u->refused_max_ns * 1e-3);
+        if (u->rx_lost_by_plan > 0)
+            printf("%s: udp_rx_lost_by_plan %u frames (--rx-loss)\n", who, u->rx_lost_by_plan);
     }
 }
 
@@ -203,6 +221,7 @@ static void firmware_usage(FILE *out)
             "ticks, sensor-frame latency (SYNC sent to SENSOR received), sequence gaps,\n"
             "the port's counters and the bus load.\n\n"
             "  --bus NAME      socketcan:IFACE, udp, udp6, udp:GROUP[:PORT] (see docs/transports.md)\n"
+            "  --rx-loss PCT   drop PCT %% of the good frames received (udp only: soaks, tests)\n"
             "  --rate HZ       ticks per second of wall time (default 1000: real time);\n"
             "                  each tick is 1 ms of machine time whatever the rate\n"
             "  --stepped       no wall clock: each tick follows the SENSOR frame of the last\n"
@@ -220,7 +239,7 @@ int cli_firmware(int argc, char **argv)
         { "duration", required_argument, NULL, 'd' }, { "no-realtime", no_argument, NULL, 'N' },
         { "bitrate", required_argument, NULL, 'B' },  { "stepped", no_argument, NULL, 'P' },
         { "cpu", required_argument, NULL, 'c' },      { "help", no_argument, NULL, 'h' },
-        { 0, 0, 0, 0 },
+        { "rx-loss", required_argument, NULL, 'L' },  { 0, 0, 0, 0 },
     };
     const char *bus = NULL;
     double rate_hz = 1000.0, duration_s = 0.0, bitrate = 1e6;
@@ -231,6 +250,10 @@ int cli_firmware(int argc, char **argv)
     while ((opt = getopt_long(argc, argv, "b:r:d:NB:Pc:h", options, NULL)) != -1) {
         switch (opt) {
         case 'b': bus = optarg; break;
+        case 'L':
+            if (!parse_rx_loss("firmware", optarg))
+                return CLI_EXIT_USAGE;
+            break;
         case 'c':
             if (!pin_cpu("firmware", optarg))
                 return CLI_EXIT_USAGE;
@@ -440,7 +463,8 @@ static void plant_usage(FILE *out)
             "its step times against the tick; far behind the firmware, it says so at once.\n"
             "Use the same --seed, --specimen and --set as the console.\n\n"
             "  --rate HZ       the firmware's --rate (default 1000): the tick the plant must keep\n"
-            "  --stepped       the firmware runs --stepped: no deadline, the probe only informs\n");
+            "  --stepped       the firmware runs --stepped: no deadline, the probe only informs\n"
+            "  --rx-loss PCT   drop PCT %% of the good frames received (udp only: soaks, tests)\n");
 }
 
 int cli_plant(int argc, char **argv)
@@ -451,6 +475,7 @@ int cli_plant(int argc, char **argv)
         { "idle-exit", required_argument, NULL, 'i' }, { "no-realtime", no_argument, NULL, 'N' },
         { "cpu", required_argument, NULL, 'c' },       { "rate", required_argument, NULL, 'r' },
         { "stepped", no_argument, NULL, 'P' },         { "help", no_argument, NULL, 'h' },
+        { "rx-loss", required_argument, NULL, 'L' },
         { 0, 0, 0, 0 },
     };
     static run_config_t cfg;
@@ -470,6 +495,10 @@ int cli_plant(int argc, char **argv)
             continue;
         switch (opt) {
         case 'b': bus = optarg; break;
+        case 'L':
+            if (!parse_rx_loss("plant", optarg))
+                return CLI_EXIT_USAGE;
+            break;
         case 'c':
             if (!pin_cpu("plant", optarg))
                 return CLI_EXIT_USAGE;
@@ -681,6 +710,7 @@ static void console_usage(FILE *out)
             "  --max-time S   give up after S seconds of machine time (default 3600)\n"
             "  --wait S       give up when the bus is silent, or the controller has not seen\n"
             "                 its plant, for S seconds (default 10)\n"
+            "  --rx-loss PCT  drop PCT %% of the good frames received (udp only: soaks, tests)\n"
             "exit status: 0 completed, 1 fault or no break, 2 bad usage or input, 3 output error,\n"
             "128 + N stopped by signal N (the crosshead stopped, the files whole)\n");
 }
@@ -693,6 +723,7 @@ int cli_console(int argc, char **argv)
         { "set", required_argument, NULL, 'S' },      { "max-time", required_argument, NULL, 'm' },
         { "wait", required_argument, NULL, 'w' },     { "bitrate", required_argument, NULL, 'B' },
         { "quiet", no_argument, NULL, 'q' },          { "help", no_argument, NULL, 'h' },
+        { "rx-loss", required_argument, NULL, 'L' },
         { 0, 0, 0, 0 },
     };
     static run_config_t cfg;
@@ -712,6 +743,10 @@ int cli_console(int argc, char **argv)
             continue;
         switch (opt) {
         case 'b': bus = optarg; break;
+        case 'L':
+            if (!parse_rx_loss("console", optarg))
+                return CLI_EXIT_USAGE;
+            break;
         case 'o':
             if (!cli_out_dir("console", optarg, &out_dir))
                 return CLI_EXIT_USAGE;

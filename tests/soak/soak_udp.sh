@@ -5,8 +5,8 @@
 # Each test: a plant with a random plan (a plant fault at a random moment, or
 # none), the firmware paced at 1 kHz (kept from test to test while the tests
 # end well; a new one after a fault, as an operator power-cycles a faulted
-# controller), a console; the loopback's qdisc drops a random 0..2 % of every
-# datagram where `tc` has netem (else no loss, said once). Checked per test:
+# controller), a console; every node drops a random 0..2.9 % of the good
+# frames it receives (--rx-loss: a kernel may have no netem). Checked per test:
 # the console ends with 0 (completed, with results) or 1 (a fault or a
 # refusal, with a reason), never by a signal; the plant leaves by itself; the
 # files are whole. Memory: every process's resident set is sampled each second;
@@ -23,19 +23,16 @@ fi
 tmp=$(mktemp -d)
 trap 'kill $fw $sampler 2>/dev/null; rm -rf "$tmp"' EXIT
 fw="" sampler=""
-loss_ok=0
-if command -v tc >/dev/null 2>&1 && tc qdisc add dev lo root netem loss 0% 2>/dev/null; then
-    loss_ok=1
-else
-    echo "soak: note: no tc netem here (iproute2's tc and the sch_netem module): no random loss over UDP"
-fi
-# A small random generator of our own (the shell's $RANDOM is not POSIX):
-# a 31-bit LCG from the seed.
+# A small random generator of our own (the shell's $RANDOM is not POSIX): a
+# 31-bit LCG from the seed; `draw N` leaves a number below N in $r (no
+# subshell, which would lose the state).
 state=$seed
-draw() { state=$(( (state * 1103515245 + 12345) % 2147483648 )); echo $(( state % $1 )); }
+draw() { state=$(( (state * 1103515245 + 12345) % 2147483648 )); r=$(( (state / 65536) % $1 )); }
+loss_pct() { draw 3; a=$r; draw 10; loss="$a.$r"; }
 
 start_firmware() {
-    "$T" firmware --bus udp > "$tmp/firmware.$1.txt" 2>&1 &
+    loss_pct
+    "$T" firmware --bus udp --rx-loss "$loss" > "$tmp/firmware.$1.txt" 2>&1 &
     fw=$!
     fw_log="$tmp/firmware.$1.txt"
 }
@@ -56,31 +53,27 @@ n=0 completed=0 faulted=0 firmwares=1
 start_firmware 1
 while [ $(( $(date +%s) - t0 )) -lt "$seconds" ]; do
     n=$((n + 1))
-    k=$(draw $((nfaults * 2)))
+    draw $((nfaults * 2)); k=$r
     plan="--specimen elastic --seed $n"
     if [ "$k" -lt "$nfaults" ]; then
         key=$(echo $plant_faults | cut -d' ' -f$((k + 1)))
-        at=$(( $(draw 8000) + 500 ))
+        draw 8000; at=$((r + 500))
         plan="$plan --set $key=$((at / 1000)).$(printf '%03d' $((at % 1000)))"
     fi
-    loss=""
-    if [ $loss_ok -eq 1 ]; then
-        loss="$(draw 3).$(draw 10)"
-        tc qdisc change dev lo root netem loss "$loss%"
-    fi
+    loss_pct
     out="$tmp/t$n"
     # shellcheck disable=SC2086
-    "$T" plant --bus udp --idle-exit 1 $plan > "$tmp/plant.$n.txt" 2>&1 &
+    "$T" plant --bus udp --idle-exit 1 --rx-loss "$loss" $plan > "$tmp/plant.$n.txt" 2>&1 &
     plant=$!
     sleep 0.3
     # shellcheck disable=SC2086
-    "$T" console --bus udp --out "$out" --quiet $plan > "$tmp/console.$n.txt" 2>&1
+    "$T" console --bus udp --rx-loss "$loss" --out "$out" --quiet $plan > "$tmp/console.$n.txt" 2>&1
     rc=$?
     # the plant leaves 1 s after the last SYNC; a firmware that died leaves it waiting
     ( sleep 5; kill -TERM "$plant" 2>/dev/null ) & stopper=$!
     wait "$plant"; prc=$?
     kill "$stopper" 2>/dev/null
-    echo "soak: udp test $n: ${plan#--specimen elastic }, loss ${loss:-0}%: console exit $rc, plant exit $prc"
+    echo "soak: udp test $n: ${plan#--specimen elastic }, loss $loss %: console exit $rc, plant exit $prc"
     case $rc in
     0) completed=$((completed + 1))
        [ -s "$out/results.csv" ] && grep -q '^peak_force,' "$out/results.csv" ||

@@ -266,6 +266,79 @@ static void test_sdo_sent_again_on_a_lossy_bus(void **state)
     assert_non_null(strstr(con.error, "no SDO answer"));
 }
 
+
+/* Back in IDLE with one RESULT frame lost: after 100 SYNCs the console asks
+ * for the set again (PROTO_CMD_RESULTS), is done once it is whole; with no
+ * answer at all it gives up after five requests, with a reason. */
+static int results_requested(void)
+{
+    int n = 0;
+    struct can_frame f;
+    while (can_recv(controller, &f) == CAN_OK) {
+        proto_host_cmd_t cmd;
+        if (proto_decode_host_cmd(&f, &cmd) == PROTO_OK && cmd.command == PROTO_CMD_RESULTS)
+            n++;
+    }
+    return n;
+}
+
+static void send_result(uint8_t index, uint8_t total)
+{
+    struct can_frame f;
+    proto_encode_result(&f, &(proto_result_t){ .index = index, .total = total, .quality = PROTO_QUALITY_VALID,
+                                                .value = 1000 + index });
+    send(&f);
+}
+
+static void test_a_lost_result_is_asked_for_again(void **state)
+{
+    (void)state;
+    send_status(PROTO_STATE_PULL, PROTO_FLAG_PEER_OK);
+    console_process(&con);
+    assert_int_equal(con.phase, CONSOLE_RUNNING);
+    for (uint8_t i = 0; i < 3; i++)
+        if (i != 1) /* lost */
+            send_result(i, 3);
+    send_status(PROTO_STATE_IDLE, PROTO_FLAG_PEER_OK | PROTO_FLAG_RESULTS);
+    console_process(&con);
+    int asked = 0;
+    for (int i = 0; i < 100; i++) {
+        send_sync();
+        console_process(&con);
+        asked += results_requested();
+    }
+    assert_int_equal(asked, 0); /* within 100 SYNCs: still waiting */
+    send_sync();
+    console_process(&con);
+    assert_int_equal(results_requested(), 1);
+    assert_int_equal(con.phase, CONSOLE_RUNNING);
+    for (uint8_t i = 0; i < 3; i++)
+        send_result(i, 3);
+    send_status(PROTO_STATE_IDLE, PROTO_FLAG_PEER_OK | PROTO_FLAG_RESULTS);
+    console_process(&con);
+    assert_int_equal(con.phase, CONSOLE_DONE);
+    assert_int_equal(con.results[1].value, 1001);
+}
+
+static void test_results_that_never_come_fail(void **state)
+{
+    (void)state;
+    send_status(PROTO_STATE_PULL, PROTO_FLAG_PEER_OK);
+    console_process(&con);
+    send_result(0, 3);
+    send_status(PROTO_STATE_IDLE, PROTO_FLAG_PEER_OK | PROTO_FLAG_RESULTS);
+    console_process(&con);
+    int asked = 0;
+    for (int i = 0; i < 700 && con.phase == CONSOLE_RUNNING; i++) {
+        send_sync();
+        console_process(&con);
+        asked += results_requested();
+    }
+    assert_int_equal(asked, 5);
+    assert_int_equal(con.phase, CONSOLE_FAILED);
+    assert_non_null(strstr(con.error, "result set stayed incomplete"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -274,6 +347,8 @@ int main(void)
         cmocka_unit_test(test_heartbeat_and_mute),
         cmocka_unit_test_setup(test_controller_reset_ends_the_test, setup),
         cmocka_unit_test(test_sdo_sent_again_on_a_lossy_bus),
+        cmocka_unit_test_setup(test_a_lost_result_is_asked_for_again, setup),
+        cmocka_unit_test_setup(test_results_that_never_come_fail, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
