@@ -2,7 +2,9 @@
 #ifndef CLI_H
 #define CLI_H
 
-#define CLI_VERSION "0.1.0"
+#include "host/common/version.h" /* TENSILE_VERSION */
+
+#define CLI_VERSION TENSILE_VERSION
 
 enum {
     CLI_EXIT_OK = 0,
@@ -16,6 +18,7 @@ enum {
 int cli_run(int argc, char **argv);
 int cli_params(int argc, char **argv);
 int cli_eds(int argc, char **argv);
+int cli_method(int argc, char **argv);
 /* host/cli/cli_nodes.c: each node as its own process on a real bus */
 int cli_firmware(int argc, char **argv);
 int cli_plant(int argc, char **argv);

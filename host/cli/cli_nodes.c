@@ -433,7 +433,7 @@ static void plant_usage(FILE *out)
             "of it without SCHED_FIFO). It ends on SIGTERM/SIGINT, or when no SYNC has come\n"
             "for --idle-exit seconds after the first (default 2), and prints its counters and\n"
             "its step times against the tick; far behind the firmware, it says so at once.\n"
-            "Use the same --seed, --specimen and --set as the console.\n\n"
+            "Use the same --seed, --specimen, --method and --set as the console.\n\n"
             "  --rate HZ       the firmware's --rate (default 1000): the tick the plant must keep\n"
             "  --stepped       the firmware runs --stepped: no deadline, the probe only informs\n");
 }
@@ -446,6 +446,7 @@ int cli_plant(int argc, char **argv)
         { "idle-exit", required_argument, NULL, 'i' }, { "no-realtime", no_argument, NULL, 'N' },
         { "cpu", required_argument, NULL, 'c' },       { "rate", required_argument, NULL, 'r' },
         { "stepped", no_argument, NULL, 'P' },         { "help", no_argument, NULL, 'h' },
+        CLI_OPTION_METHOD,
         { 0, 0, 0, 0 },
     };
     static run_config_t cfg;
@@ -457,7 +458,7 @@ int cli_plant(int argc, char **argv)
     int opt;
     optind = 1;
     opterr = 0;
-    while ((opt = getopt_long(argc, argv, "b:s:p:S:i:Nc:r:Ph", options, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "b:s:p:S:M:i:Nc:r:Ph", options, NULL)) != -1) {
         int shared = cli_test_option("plant", opt, optarg, &cfg);
         if (shared < 0)
             return CLI_EXIT_USAGE;
@@ -661,7 +662,7 @@ static void console_usage(FILE *out)
 {
     fprintf(out,
             "usage: tensile console --bus NAME [--out DIR] [--seed N] [--specimen NAME]\n"
-            "                       [--set KEY=VALUE]... [--max-time S] [--wait S]\n"
+            "                       [--method FILE] [--set KEY=VALUE]... [--max-time S] [--wait S]\n"
             "                       [--bitrate BPS] [--quiet]\n\n"
             "The operator's node on a real bus: waits for the controller, downloads the\n"
             "parameters by SDO, starts the test, records it and writes into DIR (default\n"
@@ -684,6 +685,7 @@ int cli_console(int argc, char **argv)
         { "set", required_argument, NULL, 'S' },      { "max-time", required_argument, NULL, 'm' },
         { "wait", required_argument, NULL, 'w' },     { "bitrate", required_argument, NULL, 'B' },
         { "quiet", no_argument, NULL, 'q' },          { "help", no_argument, NULL, 'h' },
+        CLI_OPTION_METHOD,
         { 0, 0, 0, 0 },
     };
     static run_config_t cfg;
@@ -695,7 +697,7 @@ int cli_console(int argc, char **argv)
     int opt;
     optind = 1;
     opterr = 0;
-    while ((opt = getopt_long(argc, argv, "b:o:s:p:S:m:w:B:qh", options, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "b:o:s:p:S:M:m:w:B:qh", options, NULL)) != -1) {
         int shared = cli_test_option("console", opt, optarg, &cfg);
         if (shared < 0)
             return CLI_EXIT_USAGE;

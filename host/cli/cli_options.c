@@ -6,6 +6,7 @@
 #include <stdint.h> /* UINT64_MAX */
 #include <stdlib.h> /* strtod, strtoull */
 #include <string.h> /* strlen, strcpy */
+#include "host/common/method.h" /* method_load */
 
 bool cli_parse_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out)
 {
@@ -79,6 +80,12 @@ int cli_test_option(const char *cmd, int opt, const char *arg, run_config_t *cfg
     case CLI_OPT_SET:
         if (settings_assign(&cfg->settings, arg, err, sizeof err) != 0) {
             fprintf(stderr, "tensile %s: --set %s\n", cmd, err);
+            return -1;
+        }
+        return 1;
+    case CLI_OPT_METHOD: /* the file whole or not at all; a --set keeps its value */
+        if (method_load(&cfg->settings, arg, err, sizeof err) != 0) {
+            fprintf(stderr, "tensile %s: --method %s\n", cmd, err);
             return -1;
         }
         return 1;

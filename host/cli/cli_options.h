@@ -7,11 +7,14 @@
 #include <stdbool.h>           /* bool */
 
 /* getopt_long letters of the shared options: --seed N, --specimen NAME,
- * --set KEY=VALUE, --max-time S. Put them in each command's option table. */
+ * --set KEY=VALUE, --max-time S, --method FILE. Put them in each command's
+ * option table (CLI_OPTION_METHOD is --method's entry). */
 #define CLI_OPT_SEED 's'
 #define CLI_OPT_SPECIMEN 'p'
 #define CLI_OPT_SET 'S'
 #define CLI_OPT_MAX_TIME 'm'
+#define CLI_OPT_METHOD 'M'
+#define CLI_OPTION_METHOD { "method", required_argument, NULL, CLI_OPT_METHOD }
 
 /* Handle one shared option for command cmd ("run", "plant", ...): 1 handled,
  * 0 not a shared option, -1 refused (the message is printed). */

@@ -21,8 +21,8 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: tensile run [--out DIR] [--seed N] [--specimen NAME] [--set KEY=VALUE]...\n"
-            "                   [--max-time S] [--vtk S] [--no-plot] [--quiet]\n\n"
+            "usage: tensile run [--out DIR] [--seed N] [--specimen NAME] [--method FILE]\n"
+            "                   [--set KEY=VALUE]... [--max-time S] [--vtk S] [--no-plot] [--quiet]\n\n"
             "Runs controller, plant and console in lockstep on the in-process CAN bus until\n"
             "the specimen breaks and the crosshead is back, and writes into DIR (default out):\n"
             "  curve.csv    one row per telemetry sample: time, position, extension, force,\n"
@@ -37,7 +37,10 @@ static void usage(FILE *out)
             "                   (linear-elastic brittle), csv:FILE (replay a force-elongation\n"
             "                   curve: an elongation and a force column with units, e.g.\n"
             "                   elongation_mm,force_n or \"Extension (mm)\",\"Force (N)\")\n"
-            "  --set KEY=VALUE  any key of `tensile params`, in the unit the key names\n"
+            "  --method FILE    a test method (`tensile method save`, docs/methods.md): its\n"
+            "                   keys, echoed in report.txt; a bad line stops with its number\n"
+            "  --set KEY=VALUE  any key of `tensile params`, in the unit the key names; wins\n"
+            "                   over --method\n"
             "  --seed N         noise and packing seed (default 1); same seed, same files\n"
             "  --max-time S     give up after S seconds of machine time (default 3600)\n\n"
             "exit status: 0 completed, 1 fault or no break, 2 bad usage or input (nothing\n"
@@ -160,7 +163,7 @@ int cli_run(int argc, char **argv)
         { "specimen", required_argument, NULL, 'p' }, { "set", required_argument, NULL, 'S' },
         { "max-time", required_argument, NULL, 'm' }, { "no-plot", no_argument, NULL, 'n' },
         { "quiet", no_argument, NULL, 'q' },          { "help", no_argument, NULL, 'h' },
-        { "vtk", required_argument, NULL, 'v' },
+        { "vtk", required_argument, NULL, 'v' },      CLI_OPTION_METHOD,
         { 0, 0, 0, 0 },
     };
     static run_config_t cfg;
@@ -172,7 +175,7 @@ int cli_run(int argc, char **argv)
     int opt;
     optind = 1;
     opterr = 0;
-    while ((opt = getopt_long(argc, argv, "o:s:p:S:m:v:nqh", options, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "o:s:p:S:M:m:v:nqh", options, NULL)) != -1) {
         int shared = cli_test_option("run", opt, optarg, &cfg);
         if (shared < 0)
             return CLI_EXIT_USAGE;

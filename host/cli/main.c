@@ -16,6 +16,7 @@ typedef struct {
 static const subcommand_t subcommands[] = {
     { "run", cli_run, "run a complete virtual tensile test (controller + plant + console, lockstep)" },
     { "params", cli_params, "list every KEY of --set with unit, default and range" },
+    { "method", cli_method, "save a test method file (tensile method save FILE); --method FILE loads one" },
     { "eds", cli_eds, "the controller's object dictionary as an EDS file (CiA 306) for CANopen tools" },
     { "firmware", cli_firmware, "the controller as its own node on a real bus (--bus), paced on the wall clock" },
     { "plant", cli_plant, "the plant (drive, sensors, specimen) as its own node on a real bus" },

@@ -102,6 +102,7 @@ int settings_assign(settings_t *s, const char *assignment, char *err, size_t err
         }
         s->fw[pid] = (int32_t)rounded;
         s->fw_set[pid] = true;
+        s->fw_from_method[pid] = false;
     } else {
         const hparam_desc_t *d = &hparam_table[hid];
         if (v < d->min || v > d->max) {
@@ -111,6 +112,27 @@ int settings_assign(settings_t *s, const char *assignment, char *err, size_t err
         }
         s->hp.v[hid] = v;
         s->hp_set[hid] = true;
+        s->hp_from_method[hid] = false;
+    }
+    return 0;
+}
+
+int settings_value_text(const settings_t *s, const char *key, char *buf, size_t n)
+{
+    param_id_t pid = param_find_key(key);
+    if (pid != PARAM_COUNT) {
+        fmt_user(buf, n, s->fw[pid], param_table[pid].scale);
+        return 0;
+    }
+    hparam_id_t hid = hparam_find(key);
+    if (hid == HPARAM_COUNT)
+        return -1;
+    /* the shortest of %.15g..%.17g that strtod reads back to the same double */
+    double v = s->hp.v[hid];
+    for (int digits = 15; digits <= 17; digits++) {
+        snprintf(buf, n, "%.*g", digits, v);
+        if (strtod(buf, NULL) == v)
+            break;
     }
     return 0;
 }

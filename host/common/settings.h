@@ -16,6 +16,12 @@ typedef struct {
     bool fw_set[PARAM_COUNT];
     hparams_t hp;
     bool hp_set[HPARAM_COUNT];
+    /* The test method file the keys were loaded from (--method FILE,
+     * host/common/method.h), "" for none, and which keys hold its values
+     * (a --set of a key takes it over). */
+    char method_file[1024];
+    bool fw_from_method[PARAM_COUNT];
+    bool hp_from_method[HPARAM_COUNT];
 } settings_t;
 
 void settings_defaults(settings_t *s);
@@ -27,6 +33,9 @@ int settings_check(const settings_t *s, char *err, size_t err_len);
 dumbbell_t settings_geometry(const settings_t *s);
 /* A controller value in its user unit (stored / scale). */
 double settings_fw_user(const settings_t *s, param_id_t id);
+/* The current value of key in its user unit, as text that reads back as
+ * the same value ("5", "0.43", "3.5e+04"); 0, or -1 for an unknown key. */
+int settings_value_text(const settings_t *s, const char *key, char *buf, size_t n);
 /* `tensile params`: every key with unit, default, range and meaning. */
 void settings_print_table(FILE *out);
 

@@ -3,6 +3,8 @@
 #include <string.h>            /* strchr, strlen */
 #include "busload.h"           /* busload_machine, busload_ppm */
 #include "host/common/csvio.h" /* csv_out_* */
+#include "host/common/method.h" /* method_write_echo */
+#include "host/common/version.h" /* TENSILE_VERSION */
 #include "proto/proto_text.h"  /* proto_*_name */
 
 double result_value(const proto_result_t *r, const char **unit, int *decimals)
@@ -132,6 +134,17 @@ void results_write_report(FILE *fp, const console_t *c, const settings_t *s, con
 {
     fprintf(fp, "Tensile test report\n===================\n\n");
     fprintf(fp, "specimen        %s, seed %llu\n", specimen, seed);
+    /* What made the numbers: the software, the nodes, the load cell and the
+     * drive train (a lab names its machine and load cell in a report). */
+    fprintf(fp,
+            "machine         tensile %s, a virtual universal testing machine: controller node %u, plant node %u,\n"
+            "                console node %u (CANopen); load cell %.0f N (%g mV/V at %g V, %g-bit ADC, gain %g),\n"
+            "                frame %g N/mm, leadscrew %g mm/rev, encoder %.0f counts/rev\n",
+            TENSILE_VERSION, PROTO_NODE_CONTROLLER, PROTO_NODE_PLANT, PROTO_NODE_HOST,
+            settings_fw_user(s, PARAM_CAPACITY_N), s->hp.v[HPARAM_LOAD_CELL_SENSITIVITY_MV_PER_V],
+            s->hp.v[HPARAM_EXCITATION_V], s->hp.v[HPARAM_ADC_BITS], s->hp.v[HPARAM_ADC_GAIN],
+            s->hp.v[HPARAM_FRAME_STIFFNESS_N_PER_MM], settings_fw_user(s, PARAM_LEAD_NM),
+            settings_fw_user(s, PARAM_ENCODER_COUNTS_PER_REV));
     if (strncmp(specimen, "csv:", 4) == 0)
         /* A replayed curve comes back through the machine, not as it was: say
          * what the machine put between the file and these results. */
@@ -176,6 +189,8 @@ void results_write_report(FILE *fp, const console_t *c, const settings_t *s, con
     fprintf(fp, "break           armed above %.3f N; below %.0f %% of the peak or a fall of %.0f %% of it per reading\n",
             settings_fw_user(s, PARAM_BREAK_ACTIVATION_MN), settings_fw_user(s, PARAM_BREAK_THRESHOLD_PCT),
             settings_fw_user(s, PARAM_BREAK_SHARP_PCT));
+    fprintf(fp, "test method     ");
+    method_write_echo(fp, s, "                ", 110);
     fprintf(fp, "machine time    %.3f s\n", machine_time_s);
     busload_machine_cfg_t bc;
     busload_t bl;
@@ -189,7 +204,7 @@ void results_write_report(FILE *fp, const console_t *c, const settings_t *s, con
     }
     fprintf(fp, "outcome         %s\n\n",
             c->phase == CONSOLE_DONE ? "completed: break detected, crosshead returned" : c->error);
-    fprintf(fp, "%-22s %14s %-5s %-16s %s\n", "result", "value", "unit", "method", "note");
+    fprintf(fp, "%-22s %14s %-5s %-16s %-5s %s\n", "result", "value", "unit", "method", "valid", "note");
     for (uint8_t i = 0; i < PROTO_RES_COUNT; i++) {
         if (!c->have_result[i])
             continue;
@@ -203,8 +218,8 @@ void results_write_report(FILE *fp, const console_t *c, const settings_t *s, con
             snprintf(value, sizeof value, "%.*f", decimals, v);
         else
             snprintf(value, sizeof value, "-");
-        fprintf(fp, "%-22s %14s %-5s %-16s %s\n", proto_result_name(i), value, unit, proto_method_name(r->method),
-                note);
+        fprintf(fp, "%-22s %14s %-5s %-16s %-5s %s\n", proto_result_name(i), value, unit,
+                proto_method_name(r->method), (r->quality & PROTO_QUALITY_VALID) ? "yes" : "no", note);
     }
     fprintf(fp, "\nbus: %u frames seen by the console, %u malformed, %u telemetry samples, %u lost, %u EMCY\n",
             c->stats.frames, c->stats.malformed, c->stats.samples, c->stats.telemetry_lost + c->stats.motion_lost,
