@@ -12,9 +12,11 @@
 #include "host/console/canlog.h"            /* canlog_write */
 #include "cli.h"                            /* exit codes */
 #include "cli_options.h"                    /* cli_test_option */
+#include "cli_progress.h"                   /* cli_progress_* */
 #include "host/console/results_out.h"       /* results_write_report */
 #include "host/lockstep/run.h"              /* run_* */
 #include "host/console/run_output.h"        /* run_output_* */
+#include "proto/proto_text.h"               /* proto_state_name */
 #include "host/specimen/specimen_dem.h"     /* specimen_dem_set_output */
 #include "host/specimen/specimen_factory.h" /* specimen_default_name */
 
@@ -42,7 +44,10 @@ static void usage(FILE *out)
             "  --set KEY=VALUE  any key of `tensile params`, in the unit the key names; wins\n"
             "                   over --method\n"
             "  --seed N         noise and packing seed (default 1); same seed, same files\n"
-            "  --max-time S     give up after S seconds of machine time (default 3600)\n\n"
+            "  --max-time S     give up after S seconds of machine time (default 3600)\n"
+            "  --quiet          no report on stdout, no messages but errors, no progress line\n"
+            "                   (on a terminal, a line on stderr shows machine time, state,\n"
+            "                   force, strain, broken bonds and an estimate of the time left)\n\n"
             "exit status: 0 completed, 1 fault or no break, 2 bad usage or input (nothing\n"
             "written), 3 an output file could not be written, 128 + N stopped by signal N\n"
             "(SIGINT, SIGTERM, SIGHUP: the crosshead stopped, the files whole and marked\n"
@@ -53,7 +58,43 @@ static void usage(FILE *out)
 typedef struct {
     run_t *run;
     run_output_t files;
+    console_sample_t last; /* the latest sample, for the progress line */
+    bool have_last;
 } run_log_t;
+
+static void record_sample(void *ctx, const console_sample_t *sample)
+{
+    run_log_t *o = ctx;
+    run_output_sample(&o->files, sample);
+    o->last = *sample;
+    o->have_last = true;
+}
+
+/* The specimens whose nominal break strain the keys give: the elastic one,
+ * and the default DEM, calibrated to the same strength and modulus. */
+static bool nominal_break_known(const char *specimen)
+{
+    return strcmp(specimen, "elastic") == 0 || strcmp(specimen, "dem") == 0 || strcmp(specimen, "dem:fresh") == 0;
+}
+
+static void show_progress(cli_progress_t *p, const run_t *run, const run_log_t *o, const char *specimen)
+{
+    if (!o->have_last)
+        return;
+    const settings_t *s = &run->cfg.settings;
+    const console_sample_t *x = &o->last;
+    specimen_dem_stats_t st;
+    cli_progress_values_t v = {
+        .machine_s = run_time_s(run),
+        .state = proto_state_name(x->state),
+        .force_n = x->force_n,
+        .strain_pct = 100.0 * x->extension_mm / settings_fw_user(s, PARAM_GAUGE_LENGTH_UM),
+        .bonds_broken = specimen_dem_stats(run->specimen, &st) == 0 ? (long)st.dem.bonds_broken : -1,
+        .machine_left_s = cli_progress_machine_left_s(s, x->state, x->extension_mm, x->position_mm,
+                                                      nominal_break_known(specimen)),
+    };
+    cli_progress_draw(p, &v);
+}
 
 static void log_frame(void *ctx, const can_port_t *sender, const struct can_frame *f)
 {
@@ -216,7 +257,7 @@ int cli_run(int argc, char **argv)
     /* Everything is checked before the first file exists. */
     static run_t run;
     static run_log_t out;
-    console_events_t events = { .sample = run_output_sample, .ctx = &out.files };
+    console_events_t events = { .sample = record_sample, .ctx = &out };
     if (run_open(&run, &cfg, &events, err, sizeof err) != 0) {
         fprintf(stderr, "tensile run: %s\n", err);
         return CLI_EXIT_USAGE;
@@ -246,9 +287,15 @@ int cli_run(int argc, char **argv)
     }
     can_mem_set_tap(&run.bus, log_frame, &out);
 
+    const char *specimen = cfg.specimen[0] ? cfg.specimen : specimen_default_name;
+    static cli_progress_t progress;
+    cli_progress_start(&progress, quiet);
     const double wall0_s = wall_now_s();
     while (run_tick(&run) && !cli_stop_signal()) {
+        if (cli_progress_due(&progress))
+            show_progress(&progress, &run, &out, specimen);
     }
+    cli_progress_end(&progress);
     /* A test that did not complete (a fault, the operator's signal, the
      * time limit): the drive stopped, then the stop itself on record, then
      * whole files. */
@@ -263,7 +310,6 @@ int cli_run(int argc, char **argv)
     const double wall_s = wall_now_s() - wall0_s;
 
     const console_t *c = &run.console;
-    const char *specimen = cfg.specimen[0] ? cfg.specimen : specimen_default_name;
     int rc = CLI_EXIT_OK;
     static char notes[1024];
     dem_notes(run.specimen, notes, sizeof notes);
