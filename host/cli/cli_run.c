@@ -1,14 +1,11 @@
 /* cli_run.c - `tensile run`: a complete virtual test, its curve, results and CAN log. */
 #include <errno.h>                          /* errno */
 #include <signal.h>                         /* SIGINT, SIGTERM, SIGHUP */
-#include <fcntl.h>                          /* open */
 #include <getopt.h>                         /* getopt_long */
-#include <stdio.h>                          /* fprintf, rename */
+#include <stdio.h>                          /* fprintf */
 #include <stdlib.h>                         /* strtod */
 #include <string.h>                         /* strerror */
-#include <sys/wait.h>                       /* waitpid */
 #include <time.h>                           /* clock_gettime */
-#include <unistd.h>                         /* fork, execlp, chdir */
 #include "host/console/canlog.h"            /* canlog_write */
 #include "cli.h"                            /* exit codes */
 #include "cli_options.h"                    /* cli_test_option */
@@ -30,9 +27,13 @@ static void usage(FILE *out)
             "  curve.csv    one row per telemetry sample: time, position, extension, force,\n"
             "               stress, strain (from the results' zero), state (units in the header)\n"
             "  results.csv  name,value,unit,method,valid,note\n"
-            "  report.txt   the results for a person\n"
+            "  report.txt   the results for a person: specimen, machine, method, results\n"
             "  can.log      every frame of the run, candump -l format\n"
-            "  plot.png     force against extension (when gnuplot is installed)\n"
+            "  report.pdf   one page to file: the annotated force-extension and stress-strain\n"
+            "               charts (modulus line over its window, yield, peak, break) and\n"
+            "               report.txt (gnuplot with its cairo terminals; not with --no-plot)\n"
+            "  plot.png     the two charts; report.gp and plot_*.csv: gnuplot's script and\n"
+            "               data behind them (`gnuplot report.gp` in DIR redraws them)\n"
             "  vtk/         with --vtk S: DEM particles and bonds every S s, for ParaView\n\n"
             "  --specimen NAME  dem (bonded particles, the default: %s), dem:fresh, dem:dry,\n"
             "                   dem:model1, dem:model2 (the paper's Table 3), elastic\n"
@@ -150,53 +151,6 @@ static double wall_now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* plot.png from curve.csv: gnuplot run with its script as one argument in the
- * output directory, never through a shell, so that no part of a path a user
- * gave is ever read as a command. It writes a part file, renamed when whole. */
-static void plot(const char *dir, bool quiet)
-{
-    static const char script[] =
-        "set terminal png size 900,600; set output '.plot.png.part';"
-        " set datafile separator ','; set key autotitle columnhead; set grid;"
-        " set xlabel 'extension (mm)'; set ylabel 'force (N)'; set title 'tensile test';"
-        " plot 'curve.csv' using 3:(stringcolumn(7) eq 'pull' || stringcolumn(7) eq 'preload' ? $4 : 1/0)"
-        " with lines title 'force'";
-    fflush(NULL);
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const int null_fd = open("/dev/null", O_WRONLY);
-        if (null_fd >= 0) {
-            dup2(null_fd, STDOUT_FILENO);
-            dup2(null_fd, STDERR_FILENO);
-        }
-        if (chdir(dir) != 0)
-            _exit(126);
-        execlp("gnuplot", "gnuplot", "-e", script, (char *)NULL);
-        _exit(127); /* not installed */
-    }
-    int status = 0;
-    pid_t done = pid;
-    if (pid > 0)
-        while ((done = waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
-        } /* a stop signal has its handler, not SA_RESTART */
-    if (pid < 0 || done != pid || !WIFEXITED(status)) {
-        if (!quiet)
-            fprintf(stderr, "tensile run: gnuplot could not be run, no plot.png\n");
-        return;
-    }
-    char part[4200], png[4200];
-    snprintf(part, sizeof part, "%s/.plot.png.part", dir);
-    snprintf(png, sizeof png, "%s/plot.png", dir);
-    if (WEXITSTATUS(status) == 127) {
-        if (!quiet)
-            fprintf(stderr, "tensile run: gnuplot not installed, no plot.png (apt-get install gnuplot-nox)\n");
-    } else if (WEXITSTATUS(status) != 0 || rename(part, png) != 0) {
-        remove(part);
-        if (!quiet)
-            fprintf(stderr, "tensile run: gnuplot failed, no plot.png\n");
-    }
-}
-
 int cli_run(int argc, char **argv)
 {
     static const struct option options[] = {
@@ -274,8 +228,11 @@ int cli_run(int argc, char **argv)
         run_close(&run);
         return CLI_EXIT_SIGNAL + cli_stop_signal();
     }
-    if (run_output_open(&out.files, out_dir, s) != 0) {
-        fprintf(stderr, "tensile run: cannot write into %s: %s\n", out_dir, strerror(errno));
+    if (run_output_open(&out.files, out_dir, s) != 0 ||
+        (want_plot && run_output_open_page(&out.files, out_dir) != 0)) {
+        int saved = errno;
+        run_output_discard(&out.files);
+        fprintf(stderr, "tensile run: cannot write into %s: %s\n", out_dir, strerror(saved));
         run_close(&run);
         return CLI_EXIT_IO;
     }
@@ -317,8 +274,11 @@ int cli_run(int argc, char **argv)
         fprintf(stderr, "tensile run: writing into %s failed: %s\n", out_dir, strerror(errno));
         rc = CLI_EXIT_IO;
     }
-    if (rc == CLI_EXIT_OK && want_plot)
-        plot(out_dir, quiet);
+    if (rc == CLI_EXIT_OK && want_plot) {
+        report_page_render_t drawn = report_page_render(out_dir);
+        if (drawn != REPORT_PAGE_RENDERED && !quiet)
+            fprintf(stderr, "tensile run: %s\n", report_page_render_text(drawn));
+    }
     if (!quiet)
         results_write_report(stdout, c, s, specimen, (unsigned long long)cfg.seed, run_time_s(&run), notes);
     if (!quiet)

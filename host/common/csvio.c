@@ -18,8 +18,11 @@ static void separator(csv_out_t *w)
 void csv_out_text(csv_out_t *w, const char *text)
 {
     separator(w);
-    if (strpbrk(text, ",\"\r\n") != NULL)
-        csv_fwrite(w->fp, text, strlen(text));
+    size_t len = strlen(text);
+    /* quoted also with a space at either end: many readers (gnuplot among
+     * them) trim an unquoted field's spaces */
+    if (strpbrk(text, ",\"\r\n") != NULL || (len > 0 && (text[0] == ' ' || text[len - 1] == ' ')))
+        csv_fwrite(w->fp, text, len);
     else
         fputs(text, w->fp);
 }

@@ -10,7 +10,8 @@ typedef struct {
 } csv_out_t;
 
 void csv_out_init(csv_out_t *w, FILE *fp);
-/* A text field: quoted by libcsv when it holds a comma, quote or line break. */
+/* A text field: quoted by libcsv when it holds a comma, quote or line break,
+ * or starts or ends with a space. */
 void csv_out_text(csv_out_t *w, const char *text);
 /* A number printed with a printf format for one double ("%.6f", "%.9g"). */
 void csv_out_num(csv_out_t *w, const char *fmt, double value);

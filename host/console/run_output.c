@@ -29,6 +29,14 @@ int run_output_open(run_output_t *o, const char *dir, const settings_t *s)
     return 0;
 }
 
+int run_output_open_page(run_output_t *o, const char *dir)
+{
+    if (report_page_open(&o->page, dir) != 0)
+        return -1;
+    o->with_page = true;
+    return 0;
+}
+
 void run_output_sample(void *ctx, const console_sample_t *sample)
 {
     run_output_t *o = ctx;
@@ -85,9 +93,26 @@ int run_output_finish(run_output_t *o, const console_t *c, const settings_t *s, 
     double zero_mm = results_strain_zero_mm(c);
     for (size_t i = 0; i < o->rows_n; i++)
         write_row(o, &o->rows[i], zero_mm);
-    free_rows(o);
     results_write_csv(o->results.fp, c);
-    results_write_report(o->report.fp, c, s, specimen, seed, machine_time_s, notes);
+    if (o->with_page) {
+        /* the page shows report.txt as it is: the report once, in memory */
+        char *report = NULL;
+        size_t report_len = 0;
+        FILE *mem = open_memstream(&report, &report_len);
+        if (!mem) {
+            run_output_discard(o);
+            errno = ENOMEM;
+            return -1;
+        }
+        results_write_report(mem, c, s, specimen, seed, machine_time_s, notes);
+        fclose(mem);
+        fwrite(report, 1, report_len, o->report.fp);
+        report_page_write(&o->page, c, s, o->rows, o->rows_n, report);
+        free(report);
+    } else {
+        results_write_report(o->report.fp, c, s, specimen, seed, machine_time_s, notes);
+    }
+    free_rows(o);
     outfile_t *files[] = { &o->curve, &o->results, &o->report, &o->log };
     int rc = 0, saved = 0;
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
@@ -96,6 +121,14 @@ int run_output_finish(run_output_t *o, const console_t *c, const settings_t *s, 
             rc = -1;
         }
         outfile_discard(files[i]); /* after a failure: drop the rest */
+    }
+    if (o->with_page) {
+        if (rc == 0 && report_page_commit(&o->page) != 0) {
+            saved = errno;
+            rc = -1;
+        }
+        report_page_discard(&o->page);
+        o->with_page = false;
     }
     if (rc != 0)
         errno = saved;
@@ -109,4 +142,7 @@ void run_output_discard(run_output_t *o)
     outfile_discard(&o->results);
     outfile_discard(&o->report);
     outfile_discard(&o->log);
+    if (o->with_page)
+        report_page_discard(&o->page);
+    o->with_page = false;
 }

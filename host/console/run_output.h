@@ -36,6 +36,7 @@
 #include "host/common/csvio.h"    /* csv_out_t */
 #include "host/common/outfile.h"  /* outfile_t */
 #include "host/common/settings.h" /* settings_t */
+#include "report_page.h"            /* report_page_t */
 
 typedef struct {
     outfile_t curve, results, report, log;
@@ -45,11 +46,17 @@ typedef struct {
     console_sample_t *rows; /* the curve until it is written */
     size_t rows_n, rows_cap;
     bool rows_lost;         /* a sample found no memory: the curve is incomplete */
+    report_page_t page;     /* the report page's data files (report_page.h) */
+    bool with_page;
 } run_output_t;
 
 /* Create dir and the four part files, and write the curve's header. 0, or -1
  * with errno set and nothing left behind. */
 int run_output_open(run_output_t *o, const char *dir, const settings_t *s);
+/* Also the report page's data files (report_page.h), after run_output_open:
+ * written and committed with the others; 0, or -1 with errno set (the
+ * test's other files stay open). */
+int run_output_open_page(run_output_t *o, const char *dir);
 /* The console's sample event (ctx: the run_output_t): one curve row, kept. */
 void run_output_sample(void *ctx, const console_sample_t *sample);
 /* Where the CAN log goes (candump -l lines, canlog.h). */
