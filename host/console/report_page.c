@@ -88,6 +88,25 @@ static const char report_script[] =
     "unset multiplot\n"
     "set output\n";
 
+/* The curve's stress where the pull first reaches strain_pct (before the
+ * peak), between the two samples around it; false where it does not. */
+static bool curve_stress_at(const console_sample_t *rows, size_t peak_at, double zero_mm, double gauge_mm,
+                            double area_mm2, double strain_pct, double *stress_mpa)
+{
+    for (size_t i = 1; i <= peak_at; i++) {
+        if (rows[i].state != PROTO_STATE_PULL || rows[i - 1].state != PROTO_STATE_PULL)
+            continue;
+        double e0 = 100.0 * (rows[i - 1].extension_mm - zero_mm) / gauge_mm;
+        double e1 = 100.0 * (rows[i].extension_mm - zero_mm) / gauge_mm;
+        if (e0 <= strain_pct && e1 >= strain_pct && e1 > e0) {
+            double t = (strain_pct - e0) / (e1 - e0);
+            *stress_mpa = (rows[i - 1].force_n + t * (rows[i].force_n - rows[i - 1].force_n)) / area_mm2;
+            return true;
+        }
+    }
+    return false;
+}
+
 bool report_page_modulus_line(const console_t *c, const settings_t *s, const console_sample_t *rows, size_t n,
                               report_point_t ends[4], char *label, size_t label_len)
 {
@@ -131,34 +150,27 @@ bool report_page_modulus_line(const console_t *c, const settings_t *s, const con
         count++;
     }
     switch (m->method) {
-    case PROTO_METHOD_CHORD: {
-        /* ISO 527: through the curve at the window's lower strain */
-        bool found = false;
-        for (size_t i = 1; i < n && i <= peak_at && !found; i++) {
-            if (rows[i].state != PROTO_STATE_PULL || rows[i - 1].state != PROTO_STATE_PULL)
-                continue;
-            double e0 = 100.0 * (rows[i - 1].extension_mm - zero_mm) / gauge_mm;
-            double e1 = 100.0 * (rows[i].extension_mm - zero_mm) / gauge_mm;
-            if (e0 <= lo_pct && e1 >= lo_pct && e1 > e0) {
-                double t = (lo_pct - e0) / (e1 - e0);
-                anchor_pct = lo_pct;
-                anchor_mpa = (rows[i - 1].force_n + t * (rows[i].force_n - rows[i - 1].force_n)) / area_mm2;
-                found = true;
-            }
-        }
-        if (!found)
-            return false;
-        break;
-    }
+    case PROTO_METHOD_CHORD:
     case PROTO_METHOD_REGRESSION:
     case PROTO_METHOD_FORCE_WINDOW:
         if (count == 0)
             return false;
-        anchor_pct = sum_strain / (double)count;
-        anchor_mpa = sum_stress / (double)count;
         if (m->method == PROTO_METHOD_FORCE_WINDOW) {
             lo_pct = first_pct;
             hi_pct = last_pct;
+        }
+        /* A chord passes through the curve at its window's ends, a fit through
+         * its points' centroid. Where the strains are toe-compensated, the
+         * window's lower part is read on the toe replaced by a line (ASTM
+         * D638), not on the raw curve that curve.csv holds: there the line
+         * goes through the raw curve at the window's upper end. */
+        if (m->method == PROTO_METHOD_CHORD || zero_mm != 0.0) {
+            if (!curve_stress_at(rows, peak_at, zero_mm, gauge_mm, area_mm2, hi_pct, &anchor_mpa))
+                return false;
+            anchor_pct = hi_pct;
+        } else {
+            anchor_pct = sum_strain / (double)count;
+            anchor_mpa = sum_stress / (double)count;
         }
         break;
     case PROTO_METHOD_AUTO_SEGMENT: {

@@ -39,12 +39,13 @@ typedef struct {
 /* The modulus line of the `modulus` result: false where it is not valid.
  * ends[0..1] are its window's ends, ends[2..3] the same line from zero
  * stress to the peak's. Its slope is the reported modulus; it lies over the
- * method's window (chord:
- * through the curve at the window's lower strain; regression and force
- * window: through the centroid of the curve's points in the window; auto
- * segment, whose window is not among the results: ends[0..1] are the line's
- * too, from the toe offset, where the straight run meets zero force, up to
- * the peak's stress; plot_modulus.csv has only its line). */
+ * method's window: a chord through the curve at the window's ends, a fit
+ * (regression, force window) through its points' centroid; where the strains
+ * are toe-compensated, through the curve at the window's upper end (the
+ * lower part is read on the toe replaced by a line, not on curve.csv's raw
+ * curve). The auto segment, whose window is not among the results: ends[0..1]
+ * are the line's too, from the toe offset, where the straight run meets zero
+ * force, up to the peak's stress; plot_modulus.csv has only its line. */
 bool report_page_modulus_line(const console_t *c, const settings_t *s, const console_sample_t *rows, size_t n,
                               report_point_t ends[4], char *label, size_t label_len);
 
