@@ -9,7 +9,9 @@ have() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q 'install ok ins
 for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need="$need $p"; done
 # Optional extras: each test that uses one skips with a message where it is missing.
 #   gcc-arm-none-eabi + libnewlib-arm-none-eabi: the Cortex-M build of firmware/
-#   gnuplot-nox: the PNG plot of a run;  valgrind: instruction counts in make bench
+#   gnuplot-nox: report.pdf and plot.png of a run (its cairo terminals pdfcairo, pngcairo)
+#   poppler-utils: pdfinfo and pdftotext read report.pdf back (tests/integration/test_report_page.sh)
+#   valgrind: instruction counts in make bench
 #   can-utils: log2asc/canplayer read the CAN log back
 #   user-mode-linux + busybox-static: the guest with real SocketCAN (tools/uml)
 #   python3-can + python3-msgpack: the independent peer of the UDP transport
@@ -23,7 +25,7 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #     arm64), beside the native ones; their headers are the native -dev packages'.
 #     libc6:arm64 must have the native libc6's version, so apt may upgrade the
 #     native libc6 with it (a stable update); libgomp1 is for -fopenmp.
-optional="gcc-arm-none-eabi libnewlib-arm-none-eabi gnuplot-nox valgrind can-utils
+optional="gcc-arm-none-eabi libnewlib-arm-none-eabi gnuplot-nox poppler-utils valgrind can-utils
           user-mode-linux busybox-static python3-can python3-msgpack python3-canmatrix lammps clang libclang-rt-dev
           gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libc6:arm64 libcmocka0:arm64
           libcsv3:arm64 libmsgpackc2:arm64 libgomp1:arm64"
