@@ -424,7 +424,7 @@ static void plant_advice(FILE *out, const plant_probe_t *pr, const paced_rt_t *r
 static void plant_usage(FILE *out)
 {
     fprintf(out,
-            "usage: tensile plant --bus NAME [--seed N] [--specimen NAME] [--set KEY=VALUE]...\n"
+            "usage: tensile plant --bus NAME [--seed N] [--specimen NAME] [--method FILE] [--set KEY=VALUE]...\n"
             "                     [--rate HZ | --stepped] [--idle-exit S] [--no-realtime] [--cpu N]\n\n"
             "Runs the plant node (drive, sensors, specimen) on a real bus: one physics step\n"
             "per SYNC, one SENSOR frame back. Before it joins the bus it times a few steps of\n"
