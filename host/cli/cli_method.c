@@ -81,7 +81,7 @@ int cli_method(int argc, char **argv)
     int opt;
     argc--; /* "save" in the program name's place: FILE may come before or after the options */
     argv++;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "S:M:h", options, NULL)) != -1) {
         int shared = cli_test_option("method", opt, optarg, &cfg);

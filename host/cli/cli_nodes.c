@@ -77,6 +77,7 @@ static void print_port_stats(const char *who, const can_link_t *link)
         printf("%s: udp_own_dropped %u\n%s: udp_bad_datagrams %u (not msgpack %u, key %u, type %u, frame %u)\n",
                who, u->own, who, u->not_msgpack + u->bad_key + u->bad_type + u->bad_frame, u->not_msgpack,
                u->bad_key, u->bad_type, u->bad_frame);
+        printf("%s: udp_refused_decode_max %.1f us\n", who, u->refused_max_ns * 1e-3);
     }
 }
 
@@ -90,8 +91,12 @@ static void print_rt(const char *who, const paced_rt_t *rt)
 static bool pin_cpu(const char *cmd, const char *arg)
 {
     double cpu;
-    if (!cli_parse_number(cmd, "--cpu", arg, 0, 1023, &cpu) || cpu != (int)cpu)
+    if (!cli_parse_number(cmd, "--cpu", arg, 0, 1023, &cpu))
         return false;
+    if (cpu != (int)cpu) {
+        fprintf(stderr, "tensile %s: --cpu wants a whole CPU number from 0 to 1023, got '%s'\n", cmd, arg);
+        return false;
+    }
     int err = paced_pin_cpu((int)cpu);
     if (err != 0) {
         fprintf(stderr, "tensile %s: --cpu %s: %s\n", cmd, arg, strerror(err));
@@ -221,7 +226,7 @@ int cli_firmware(int argc, char **argv)
     double rate_hz = 1000.0, duration_s = 0.0, bitrate = 1e6;
     bool realtime = true, stepped = false;
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "b:r:d:NB:Pc:h", options, NULL)) != -1) {
         switch (opt) {
@@ -456,7 +461,7 @@ int cli_plant(int argc, char **argv)
     bool realtime = true, stepped = false;
     char err[512];
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "b:s:p:S:M:i:Nc:r:Ph", options, NULL)) != -1) {
         int shared = cli_test_option("plant", opt, optarg, &cfg);
@@ -599,6 +604,10 @@ int cli_plant(int argc, char **argv)
            ns->sensor_tx, who, ns->drive_cmds, who, ns->malformed);
     printf("%s: sync_counter_gaps %u\n%s: drive_seq_gaps %u\n%s: tx_errors %u\n", who, ns->sync_counter_gaps,
            who, ns->drive_seq_gaps, who, ns->tx_errors);
+    /* The ground truth at the end: where the crosshead stands, whether it moves. */
+    const plant_truth_t *truth = plant_truth(&plant);
+    printf("%s: crosshead_position %.6f mm\n%s: crosshead_velocity %.6f mm/s\n%s: drive_enabled %d\n", who,
+           truth->position_m * 1e3, who, truth->velocity_m_per_s * 1e3, who, truth->drive_enabled);
     /* The tick kept (or not): the plant's own time per step against the budget. */
     const plant_timing_t *t = &pp.timing;
     paced_summary_t step, answer;
@@ -695,7 +704,7 @@ int cli_console(int argc, char **argv)
     bool quiet = false;
     char err[512];
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "b:o:s:p:S:M:m:w:B:qh", options, NULL)) != -1) {
         int shared = cli_test_option("console", opt, optarg, &cfg);
@@ -785,6 +794,7 @@ int cli_console(int argc, char **argv)
     /* A plant process may start after this one: wait for it as long as for
      * a silent bus (syncs are the controller's milliseconds). */
     console_set_plant_wait(&c, (uint32_t)(wait_s * 1e3));
+    console_set_heartbeat(&c, (uint32_t)s->hp.v[HPARAM_HOST_HEARTBEAT_MS]);
     cli_catch_stop_signals();
 
     int64_t last_frame_ns = paced_now_ns();

@@ -1,9 +1,7 @@
 /* method.c - test method files: load, save, echo (see method.h, docs/methods.md). */
 #include "method.h"
 #include <errno.h>  /* errno */
-#include <stdlib.h> /* free */
 #include <string.h> /* strchr, strcspn, strerror */
-#include <sys/types.h> /* ssize_t */
 
 /* The method's keys in the file's order; a section starts where it is named.
  * The machine's own keys (leadscrew, encoder, calibration, gains, limits,
@@ -100,6 +98,7 @@ static char *trim(char *text)
 }
 
 #define METHOD_LINE_MAX 4096
+#define METHOD_FILE_MAX (1 << 20) /* a method is a few kB; this bounds a device or a wrong file */
 
 /* One line, comment and blanks removed, into tmp; 0, or -1 with the error. */
 static int load_line(settings_t *tmp, const settings_t *given, char *line, char *err, size_t err_len,
@@ -166,35 +165,40 @@ int method_load(settings_t *s, const char *path, char *err, size_t err_len)
     static settings_t tmp; /* a settings_t is a few kB: not on the stack */
     tmp = *s;
     int first_line_of[PARAM_COUNT + HPARAM_COUNT] = { 0 };
-    char *line = NULL;
-    size_t cap = 0, line_no = 0, keys = 0;
-    ssize_t len;
+    static char line[METHOD_LINE_MAX + 1];
+    size_t line_no = 0, keys = 0, total = 0;
     char why[512];
-    int rc = 0;
+    int rc = 0, ch = 0;
     errno = 0;
-    while ((len = getline(&line, &cap, fp)) >= 0) {
+    /* One line at a time, bounded: a device or a file with no line feed
+     * (/dev/zero) is refused, not read for ever. */
+    while (rc == 0 && ch != EOF) {
+        size_t len = 0;
+        while ((ch = getc(fp)) != EOF && ch != '\n' && len <= METHOD_LINE_MAX && ch != '\0')
+            line[len++] = (char)ch;
+        if (ch == EOF && len == 0)
+            break;
         line_no++;
-        if ((size_t)len != strlen(line)) {
+        total += len + 1;
+        line[len <= METHOD_LINE_MAX ? len : METHOD_LINE_MAX] = '\0';
+        if (ch == '\0') {
             snprintf(err, err_len, "%s:%zu: a NUL byte: not a text file", path, line_no);
             rc = -1;
-            break;
-        }
-        if (len > METHOD_LINE_MAX) {
+        } else if (len > METHOD_LINE_MAX) {
             snprintf(err, err_len, "%s:%zu: line longer than %d bytes", path, line_no, METHOD_LINE_MAX);
             rc = -1;
-            break;
-        }
-        if (load_line(&tmp, s, line, why, sizeof why, first_line_of, line_no) != 0) {
+        } else if (total > METHOD_FILE_MAX) {
+            snprintf(err, err_len, "%s:%zu: longer than %d bytes: not a method file", path, line_no, METHOD_FILE_MAX);
+            rc = -1;
+        } else if (load_line(&tmp, s, line, why, sizeof why, first_line_of, line_no) != 0) {
             snprintf(err, err_len, "%s:%zu: %s", path, line_no, why);
             rc = -1;
-            break;
         }
     }
     if (rc == 0 && ferror(fp)) {
         snprintf(err, err_len, "%s: cannot read the method file: %s", path, strerror(errno ? errno : EIO));
         rc = -1;
     }
-    free(line);
     fclose(fp);
     if (rc != 0)
         return -1;

@@ -109,6 +109,11 @@ bad no_key "$tmp/no_key.method:1: no key before '='" '= 5\n'
 bad empty "$tmp/empty.method: no KEY = VALUE line" '# only a comment\n\n'
 bad crlf_then_bad "$tmp/crlf_then_bad.method:2: unknown key 'x'" 'preload_n = 1\r\nx = 1\r\n'
 bad missing_file "$tmp/missing_file.method: cannot read the method file: No such file"
+bad nul_byte "$tmp/nul_byte.method:2: a NUL byte: not a text file" 'preload_n = 1\npreload_n\0 = 2\n'
+bad long_line "$tmp/long_line.method:1: line longer than 4096 bytes" "# $(head -c 5000 /dev/zero | tr '\0' x)\n"
+check "a device without line feeds is refused, not read for ever" sh -c \
+    "$T run --method /dev/zero --out '$tmp/z' 2>&1 | grep -q '/dev/zero:1: a NUL byte' && [ ! -e '$tmp/z' ]"
+check "a directory is refused" sh -c "$T run --method '$tmp' --out '$tmp/z' 2>&1 | grep -q 'Is a directory'"
 # a bad line after good ones changes nothing: the good keys are not kept
 check "method save with a bad file writes nothing" sh -c \
     "printf 'speed_mm_per_min = 9\nbogus = 1\n' >'$tmp/half.method';
