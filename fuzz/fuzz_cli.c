@@ -131,6 +131,10 @@ int __wrap_cli_test_option(const char *cmd, int opt, const char *arg, run_config
         case CLI_OPT_SPECIMEN: CHECK(strcmp(cfg->specimen, arg) == 0); break;
         case CLI_OPT_MAX_TIME: CHECK(isfinite(cfg->max_time_s) && cfg->max_time_s >= 0.001 && cfg->max_time_s <= 1e7); break;
         case CLI_OPT_SET: check_settings(&cfg->settings); break;
+        case CLI_OPT_METHOD: /* the file's name kept, every key it set in range */
+            CHECK(strcmp(cfg->settings.method_file, arg) == 0);
+            check_settings(&cfg->settings);
+            break;
         default: CHECK(!"an option handled that is not shared");
         }
     }

@@ -1,45 +1,54 @@
 /* cli_run.c - `tensile run`: a complete virtual test, its curve, results and CAN log. */
 #include <errno.h>                          /* errno */
 #include <signal.h>                         /* SIGINT, SIGTERM, SIGHUP */
-#include <fcntl.h>                          /* open */
 #include <getopt.h>                         /* getopt_long */
-#include <stdio.h>                          /* fprintf, rename */
+#include <stdio.h>                          /* fprintf */
 #include <stdlib.h>                         /* strtod */
 #include <string.h>                         /* strerror */
-#include <sys/wait.h>                       /* waitpid */
 #include <time.h>                           /* clock_gettime */
-#include <unistd.h>                         /* fork, execlp, chdir */
 #include "host/console/canlog.h"            /* canlog_write */
 #include "cli.h"                            /* exit codes */
 #include "cli_options.h"                    /* cli_test_option */
+#include "cli_progress.h"                   /* cli_progress_* */
 #include "host/console/results_out.h"       /* results_write_report */
 #include "host/lockstep/run.h"              /* run_* */
 #include "host/console/run_output.h"        /* run_output_* */
+#include "proto/proto_text.h"               /* proto_state_name */
 #include "host/specimen/specimen_dem.h"     /* specimen_dem_set_output */
 #include "host/specimen/specimen_factory.h" /* specimen_default_name */
 
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: tensile run [--out DIR] [--seed N] [--specimen NAME] [--set KEY=VALUE]...\n"
-            "                   [--max-time S] [--vtk S] [--no-plot] [--quiet]\n\n"
+            "usage: tensile run [--out DIR] [--seed N] [--specimen NAME] [--method FILE]\n"
+            "                   [--set KEY=VALUE]... [--max-time S] [--vtk S] [--no-plot] [--quiet]\n\n"
             "Runs controller, plant and console in lockstep on the in-process CAN bus until\n"
             "the specimen breaks and the crosshead is back, and writes into DIR (default out):\n"
             "  curve.csv    one row per telemetry sample: time, position, extension, force,\n"
             "               stress, strain (from the results' zero), state (units in the header)\n"
             "  results.csv  name,value,unit,method,valid,note\n"
-            "  report.txt   the results for a person\n"
+            "  report.txt   the results for a person: specimen, machine, method, results\n"
             "  can.log      every frame of the run, candump -l format\n"
-            "  plot.png     force against extension (when gnuplot is installed)\n"
+            "  report.pdf   one page to file: the annotated force-extension and stress-strain\n"
+            "               charts (modulus line over its window, yield, peak, break) and\n"
+            "               report.txt (gnuplot with its cairo terminals; not with --no-plot)\n"
+            "  plot.png     the two charts; report.gp and plot_*.csv: gnuplot's script and\n"
+            "               data behind them (`gnuplot report.gp` in DIR redraws them)\n"
             "  vtk/         with --vtk S: DEM particles and bonds every S s, for ParaView\n\n"
             "  --specimen NAME  dem (bonded particles, the default: %s), dem:fresh, dem:dry,\n"
             "                   dem:model1, dem:model2 (the paper's Table 3), elastic\n"
             "                   (linear-elastic brittle), csv:FILE (replay a force-elongation\n"
             "                   curve: an elongation and a force column with units, e.g.\n"
             "                   elongation_mm,force_n or \"Extension (mm)\",\"Force (N)\")\n"
-            "  --set KEY=VALUE  any key of `tensile params`, in the unit the key names\n"
+            "  --method FILE    a test method (`tensile method save`, docs/methods.md): its\n"
+            "                   keys, echoed in report.txt; a bad line stops with its number\n"
+            "  --set KEY=VALUE  any key of `tensile params`, in the unit the key names; wins\n"
+            "                   over --method\n"
             "  --seed N         noise and packing seed (default 1); same seed, same files\n"
-            "  --max-time S     give up after S seconds of machine time (default 3600)\n\n"
+            "  --max-time S     give up after S seconds of machine time (default 3600)\n"
+            "  --quiet          no report on stdout, no messages but errors, no progress line\n"
+            "                   (on a terminal, a line on stderr shows machine time, state,\n"
+            "                   force, strain, broken bonds and an estimate of the time left)\n\n"
             "exit status: 0 completed, 1 fault or no break, 2 bad usage or input (nothing\n"
             "written), 3 an output file could not be written, 128 + N stopped by signal N\n"
             "(SIGINT, SIGTERM, SIGHUP: the crosshead stopped, the files whole and marked\n"
@@ -50,7 +59,43 @@ static void usage(FILE *out)
 typedef struct {
     run_t *run;
     run_output_t files;
+    console_sample_t last; /* the latest sample, for the progress line */
+    bool have_last;
 } run_log_t;
+
+static void record_sample(void *ctx, const console_sample_t *sample)
+{
+    run_log_t *o = ctx;
+    run_output_sample(&o->files, sample);
+    o->last = *sample;
+    o->have_last = true;
+}
+
+/* The specimens whose nominal break strain the keys give: the elastic one,
+ * and the default DEM, calibrated to the same strength and modulus. */
+static bool nominal_break_known(const char *specimen)
+{
+    return strcmp(specimen, "elastic") == 0 || strcmp(specimen, "dem") == 0 || strcmp(specimen, "dem:fresh") == 0;
+}
+
+static void show_progress(cli_progress_t *p, const run_t *run, const run_log_t *o, const char *specimen)
+{
+    if (!o->have_last)
+        return;
+    const settings_t *s = &run->cfg.settings;
+    const console_sample_t *x = &o->last;
+    specimen_dem_stats_t st;
+    cli_progress_values_t v = {
+        .machine_s = run_time_s(run),
+        .state = proto_state_name(x->state),
+        .force_n = x->force_n,
+        .strain_pct = 100.0 * x->extension_mm / settings_fw_user(s, PARAM_GAUGE_LENGTH_UM),
+        .bonds_broken = specimen_dem_stats(run->specimen, &st) == 0 ? (long)st.dem.bonds_broken : -1,
+        .machine_left_s = cli_progress_machine_left_s(s, x->state, x->extension_mm, x->position_mm,
+                                                      nominal_break_known(specimen)),
+    };
+    cli_progress_draw(p, &v);
+}
 
 static void log_frame(void *ctx, const can_port_t *sender, const struct can_frame *f)
 {
@@ -106,53 +151,6 @@ static double wall_now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* plot.png from curve.csv: gnuplot run with its script as one argument in the
- * output directory, never through a shell, so that no part of a path a user
- * gave is ever read as a command. It writes a part file, renamed when whole. */
-static void plot(const char *dir, bool quiet)
-{
-    static const char script[] =
-        "set terminal png size 900,600; set output '.plot.png.part';"
-        " set datafile separator ','; set key autotitle columnhead; set grid;"
-        " set xlabel 'extension (mm)'; set ylabel 'force (N)'; set title 'tensile test';"
-        " plot 'curve.csv' using 3:(stringcolumn(7) eq 'pull' || stringcolumn(7) eq 'preload' ? $4 : 1/0)"
-        " with lines title 'force'";
-    fflush(NULL);
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const int null_fd = open("/dev/null", O_WRONLY);
-        if (null_fd >= 0) {
-            dup2(null_fd, STDOUT_FILENO);
-            dup2(null_fd, STDERR_FILENO);
-        }
-        if (chdir(dir) != 0)
-            _exit(126);
-        execlp("gnuplot", "gnuplot", "-e", script, (char *)NULL);
-        _exit(127); /* not installed */
-    }
-    int status = 0;
-    pid_t done = pid;
-    if (pid > 0)
-        while ((done = waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
-        } /* a stop signal has its handler, not SA_RESTART */
-    if (pid < 0 || done != pid || !WIFEXITED(status)) {
-        if (!quiet)
-            fprintf(stderr, "tensile run: gnuplot could not be run, no plot.png\n");
-        return;
-    }
-    char part[4200], png[4200];
-    snprintf(part, sizeof part, "%s/.plot.png.part", dir);
-    snprintf(png, sizeof png, "%s/plot.png", dir);
-    if (WEXITSTATUS(status) == 127) {
-        if (!quiet)
-            fprintf(stderr, "tensile run: gnuplot not installed, no plot.png (apt-get install gnuplot-nox)\n");
-    } else if (WEXITSTATUS(status) != 0 || rename(part, png) != 0) {
-        remove(part);
-        if (!quiet)
-            fprintf(stderr, "tensile run: gnuplot failed, no plot.png\n");
-    }
-}
-
 int cli_run(int argc, char **argv)
 {
     static const struct option options[] = {
@@ -160,7 +158,7 @@ int cli_run(int argc, char **argv)
         { "specimen", required_argument, NULL, 'p' }, { "set", required_argument, NULL, 'S' },
         { "max-time", required_argument, NULL, 'm' }, { "no-plot", no_argument, NULL, 'n' },
         { "quiet", no_argument, NULL, 'q' },          { "help", no_argument, NULL, 'h' },
-        { "vtk", required_argument, NULL, 'v' },
+        { "vtk", required_argument, NULL, 'v' },      CLI_OPTION_METHOD,
         { 0, 0, 0, 0 },
     };
     static run_config_t cfg;
@@ -172,7 +170,7 @@ int cli_run(int argc, char **argv)
     int opt;
     optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
-    while ((opt = getopt_long(argc, argv, "o:s:p:S:m:v:nqh", options, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "o:s:p:S:M:m:v:nqh", options, NULL)) != -1) {
         int shared = cli_test_option("run", opt, optarg, &cfg);
         if (shared < 0)
             return CLI_EXIT_USAGE;
@@ -213,7 +211,7 @@ int cli_run(int argc, char **argv)
     /* Everything is checked before the first file exists. */
     static run_t run;
     static run_log_t out;
-    console_events_t events = { .sample = run_output_sample, .ctx = &out.files };
+    console_events_t events = { .sample = record_sample, .ctx = &out };
     if (run_open(&run, &cfg, &events, err, sizeof err) != 0) {
         fprintf(stderr, "tensile run: %s\n", err);
         return CLI_EXIT_USAGE;
@@ -230,8 +228,11 @@ int cli_run(int argc, char **argv)
         run_close(&run);
         return CLI_EXIT_SIGNAL + cli_stop_signal();
     }
-    if (run_output_open(&out.files, out_dir, s) != 0) {
-        fprintf(stderr, "tensile run: cannot write into %s: %s\n", out_dir, strerror(errno));
+    if (run_output_open(&out.files, out_dir, s) != 0 ||
+        (want_plot && run_output_open_page(&out.files, out_dir) != 0)) {
+        int saved = errno;
+        run_output_discard(&out.files);
+        fprintf(stderr, "tensile run: cannot write into %s: %s\n", out_dir, strerror(saved));
         run_close(&run);
         return CLI_EXIT_IO;
     }
@@ -243,9 +244,15 @@ int cli_run(int argc, char **argv)
     }
     can_mem_set_tap(&run.bus, log_frame, &out);
 
+    const char *specimen = cfg.specimen[0] ? cfg.specimen : specimen_default_name;
+    static cli_progress_t progress;
+    cli_progress_start(&progress, quiet);
     const double wall0_s = wall_now_s();
     while (run_tick(&run) && !cli_stop_signal()) {
+        if (cli_progress_due(&progress))
+            show_progress(&progress, &run, &out, specimen);
     }
+    cli_progress_end(&progress);
     /* A test that did not complete (a fault, the operator's signal, the
      * time limit): the drive stopped, then the stop itself on record, then
      * whole files. */
@@ -260,7 +267,6 @@ int cli_run(int argc, char **argv)
     const double wall_s = wall_now_s() - wall0_s;
 
     const console_t *c = &run.console;
-    const char *specimen = cfg.specimen[0] ? cfg.specimen : specimen_default_name;
     int rc = CLI_EXIT_OK;
     static char notes[1024];
     dem_notes(run.specimen, notes, sizeof notes);
@@ -268,8 +274,11 @@ int cli_run(int argc, char **argv)
         fprintf(stderr, "tensile run: writing into %s failed: %s\n", out_dir, strerror(errno));
         rc = CLI_EXIT_IO;
     }
-    if (rc == CLI_EXIT_OK && want_plot)
-        plot(out_dir, quiet);
+    if (rc == CLI_EXIT_OK && want_plot) {
+        report_page_render_t drawn = report_page_render(out_dir);
+        if (drawn != REPORT_PAGE_RENDERED && !quiet)
+            fprintf(stderr, "tensile run: %s\n", report_page_render_text(drawn));
+    }
     if (!quiet) {
         results_write_report(stdout, c, s, specimen, (unsigned long long)cfg.seed, run_time_s(&run), notes);
         dem_speed(run.specimen, run_time_s(&run), wall_s);
