@@ -701,7 +701,7 @@ static void console_usage(FILE *out)
     fprintf(out,
             "usage: tensile console --bus NAME [--out DIR] [--seed N] [--specimen NAME]\n"
             "                       [--method FILE] [--set KEY=VALUE]... [--max-time S] [--wait S]\n"
-            "                       [--bitrate BPS] [--quiet]\n\n"
+            "                       [--bitrate BPS] [--rx-loss PCT] [--no-plot] [--quiet]\n\n"
             "The operator's node on a real bus: waits for the controller, downloads the\n"
             "parameters by SDO, starts the test, records it and writes into DIR (default\n"
             "out) what `tensile run` writes: curve.csv, results.csv, report.txt and can.log\n"
@@ -712,6 +712,7 @@ static void console_usage(FILE *out)
             "  --wait S       give up when the bus is silent, or the controller has not seen\n"
             "                 its plant, for S seconds (default 10)\n"
             "  --rx-loss PCT  drop PCT %% of the good frames received (udp only: soaks, tests)\n"
+            "  --no-plot      no report.pdf and plot.png (the report's gnuplot page)\n"
             "exit status: 0 completed, 1 fault or no break, 2 bad usage or input, 3 output error,\n"
             "128 + N stopped by signal N (the crosshead stopped, the files whole)\n");
 }
@@ -724,7 +725,7 @@ int cli_console(int argc, char **argv)
         { "set", required_argument, NULL, 'S' },      { "max-time", required_argument, NULL, 'm' },
         { "wait", required_argument, NULL, 'w' },     { "bitrate", required_argument, NULL, 'B' },
         { "quiet", no_argument, NULL, 'q' },          { "help", no_argument, NULL, 'h' },
-        { "rx-loss", required_argument, NULL, 'L' },
+        { "rx-loss", required_argument, NULL, 'L' },  { "no-plot", no_argument, NULL, 'n' },
         CLI_OPTION_METHOD,
         { 0, 0, 0, 0 },
     };
@@ -732,7 +733,7 @@ int cli_console(int argc, char **argv)
     run_config_defaults(&cfg);
     const char *bus = NULL, *out_dir = "out";
     double wait_s = 10.0, bitrate = 1e6;
-    bool quiet = false;
+    bool quiet = false, want_plot = true;
     char err[512];
     int opt;
     optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
@@ -762,6 +763,7 @@ int cli_console(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             break;
         case 'q': quiet = true; break;
+        case 'n': want_plot = false; break;
         case 'h': console_usage(stdout); return CLI_EXIT_OK;
         default:
             fprintf(stderr, "tensile console: unknown or incomplete option '%s'\n", argv[optind - 1]);
@@ -814,8 +816,10 @@ int cli_console(int argc, char **argv)
     if (open_bus("console", &link, bus) != 0)
         return CLI_EXIT_USAGE;
     static run_output_t files;
-    if (run_output_open(&files, out_dir, s) != 0) {
-        fprintf(stderr, "tensile console: cannot write into %s: %s\n", out_dir, strerror(errno));
+    if (run_output_open(&files, out_dir, s) != 0 || (want_plot && run_output_open_page(&files, out_dir) != 0)) {
+        int saved = errno;
+        run_output_discard(&files);
+        fprintf(stderr, "tensile console: cannot write into %s: %s\n", out_dir, strerror(saved));
         can_close(&link);
         return CLI_EXIT_IO;
     }
@@ -872,6 +876,11 @@ int cli_console(int argc, char **argv)
     if (run_output_finish(&files, &c, s, specimen, (unsigned long long)cfg.seed, machine_s, NULL) != 0) {
         fprintf(stderr, "tensile console: writing into %s failed: %s\n", out_dir, strerror(errno));
         rc = CLI_EXIT_IO;
+    }
+    if (rc == CLI_EXIT_OK && want_plot) { /* report.pdf and plot.png, as tensile run draws them */
+        report_page_render_t drawn = report_page_render(out_dir);
+        if (drawn != REPORT_PAGE_RENDERED && !quiet)
+            fprintf(stderr, "tensile console: %s\n", report_page_render_text(drawn));
     }
     if (!quiet)
         results_write_report(stdout, &c, s, specimen, (unsigned long long)cfg.seed, machine_s, NULL);

@@ -27,7 +27,7 @@ fi
 # shellcheck disable=SC2086
 "$tensile" firmware --bus "$bus" $fw_opts > "$out/firmware.txt" 2>&1 &
 firmware=$!
-"$tensile" console --bus "$bus" --out "$out" --quiet "$@" > "$out/console.txt" 2>&1 &
+"$tensile" console --bus "$bus" --out "$out" --quiet ${CONSOLE_OPTS:---no-plot} "$@" > "$out/console.txt" 2>&1 &
 console=$!
 if [ -n "${PLANT_LATE_S:-}" ]; then
     sleep "$PLANT_LATE_S"

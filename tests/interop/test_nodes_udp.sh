@@ -57,11 +57,17 @@ check "no malformed datagram on a clean bus" sh -c "! grep -q 'rx_malformed [1-9
 # the console's lockstep wait of 2 s): the console, the same node as in
 # lockstep, configures the controller, waits for STATUS to report the plant
 # (PEER_OK) and then runs the test.
-PLANT_LATE_S=3 tests/interop/netns.sh tests/interop/nodes.sh "$T" udp "$tmp/late" -- $opts
+# This console also draws the report page (the others run --no-plot).
+CONSOLE_OPTS=" " PLANT_LATE_S=3 tests/interop/netns.sh tests/interop/nodes.sh "$T" udp "$tmp/late" -- $opts
 rc=$?
 check "the plant started 3 s late: the console waits and completes the test (exit $rc)" [ $rc -eq 0 ]
 [ $rc -eq 0 ] || sed 's/^/  /' "$tmp/late/console.txt"
 check "  with the lockstep run's results" tests/interop/compare_results.sh "$tmp/lockstep/results.csv" "$tmp/late/results.csv"
+if command -v gnuplot >/dev/null 2>&1 && gnuplot -e 'set terminal pdfcairo' 2>/dev/null; then
+    check "  and its report page: report.pdf and plot.png" sh -c "[ -s '$tmp/late/report.pdf' ] && [ -s '$tmp/late/plot.png' ]"
+else
+    echo "skip: gnuplot with cairo not installed (the console's report page)"
+fi
 PY=${TENSILE_PYTHON:-/usr/bin/python3}
 if "$PY" -c 'import can' 2>/dev/null; then
     check "python-can's CanutilsLogReader reads the console's can.log" "$PY" -c "

@@ -67,7 +67,7 @@ while [ $(( $(date +%s) - t0 )) -lt "$seconds" ]; do
     plant=$!
     sleep 0.3
     # shellcheck disable=SC2086
-    "$T" console --bus udp --rx-loss "$loss" --out "$out" --quiet $plan > "$tmp/console.$n.txt" 2>&1
+    "$T" console --bus udp --rx-loss "$loss" --no-plot --out "$out" --quiet $plan > "$tmp/console.$n.txt" 2>&1
     rc=$?
     # the plant leaves 1 s after the last SYNC; a firmware that died leaves it waiting
     ( sleep 5; kill -TERM "$plant" 2>/dev/null ) & stopper=$!
