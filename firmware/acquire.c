@@ -76,6 +76,10 @@ bool acq_tick(acq_t *a, const hal_sample_t *s)
     int32_t position_nm = acq_position_nm(&a->cfg, s->encoder_counts);
     a->position_step_nm = a->seen ? fx_sub_sat(position_nm, a->position_nm) : 0;
     a->position_step_ticks = a->stale_ticks + 1U;
+    if (a->seen && fx_abs_sat(a->position_step_nm) <= ACQ_STILL_STEP_NM)
+        a->still_samples += a->still_samples < UINT32_MAX;
+    else
+        a->still_samples = 0;
     /* The counter is 4 bits: (seq - last - 1) mod 16 samples went missing. */
     if (a->seen)
         a->seq_gaps += (uint32_t)((s->seq - a->last_seq - 1U) & 0x0FU);

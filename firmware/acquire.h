@@ -33,6 +33,12 @@
 
 #define ACQ_FILTER_LEN 8 /* moving-average length, samples (ms) */
 #define ACQ_ADC_MAX 8388607    /* signed 24-bit ADC rails */
+/* "At rest": ACQ_STILL_SAMPLES fresh samples in a row that moved no more than
+ * ACQ_STILL_STEP_NM each (10 ms at 1 kHz; 50 nm a tick is 3 mm/min, below any
+ * motion the drive is asked for, above an encoder count's dither). */
+#define ACQ_STILL_STEP_NM 50
+#define ACQ_STILL_SAMPLES 10U
+#define ACQ_AT_REST(a) ((a)->still_samples >= ACQ_STILL_SAMPLES)
 #define ACQ_ADC_MIN (-8388608)
 
 typedef enum {
@@ -81,6 +87,7 @@ typedef struct {
     uint8_t last_seq;
     uint32_t stale_ticks;     /* ticks since the last fresh sample (0: fresh now) */
     int32_t position_step_nm; /* the fresh sample's position against the one before (0 for the first) */
+    uint32_t still_samples;   /* fresh samples in a row whose step was at most ACQ_STILL_STEP_NM */
     uint32_t position_step_ticks; /* the ticks between those two samples (>= 1) */
     uint32_t samples;         /* fresh samples taken */
     uint32_t seq_gaps;        /* samples missed, from the 4-bit counter */

@@ -245,6 +245,7 @@ static seq_in_t seq_inputs(void)
         .fault_clearable = safety_clearable(&ctl.safety),
         .can_move = nmt_operational(&ctl.nmt),
         .method_conflict = !ctl.method_ok,
+        .at_rest = ACQ_AT_REST(&ctl.acq),
     };
 }
 
@@ -299,6 +300,15 @@ static void on_host_cmd(const struct can_frame *f)
         return;
     }
     ctl.view.commands++;
+    /* Command authority: one host moves the machine. A CAN frame does not say
+     * who sent it, so HOST_CMD does (Source); another node's STOP is taken
+     * (stopping is always safe), and RESULTS only repeats what is public. */
+    if (m.source != (uint8_t)param_get(PARAM_HOST_NODE_ID) && m.command != PROTO_CMD_STOP &&
+        m.command != PROTO_CMD_RESULTS) {
+        ctl.view.commands_foreign++;
+        refused(m.command, PROTO_REFUSED_NOT_AUTHORIZED);
+        return;
+    }
     if (!nmt_operational(&ctl.nmt)) { /* RPDOs are off outside operational */
         refused(m.command, PROTO_REFUSED_NOT_OPERATIONAL);
         return;
@@ -367,7 +377,7 @@ static void on_nmt(const struct can_frame *f)
 static void on_host_heartbeat(const struct can_frame *f)
 {
     proto_heartbeat_t m;
-    if (proto_decode_heartbeat(f, PROTO_NODE_HOST, &m) != PROTO_OK) {
+    if (proto_decode_heartbeat(f, (uint8_t)param_get(PARAM_HOST_NODE_ID), &m) != PROTO_OK) {
         protocol_error(&ctl.view.frames_malformed, f->can_id);
         return;
     }
@@ -397,16 +407,17 @@ static void dispatch(const struct can_frame *f)
     case PROTO_ID_SDO_RX(PROTO_NODE_CONTROLLER):
         on_sdo(f);
         break;
-    case PROTO_ID_HEARTBEAT(PROTO_NODE_HOST):
-        on_host_heartbeat(f);
-        break;
+
     case 0x300U + PROTO_NODE_CONTROLLER: /* RPDO2..4 */
     case 0x400U + PROTO_NODE_CONTROLLER:
     case 0x500U + PROTO_NODE_CONTROLLER:
         protocol_error(&ctl.view.frames_unknown, f->can_id);
         break;
     default:
-        ctl.view.frames_foreign++;
+        if (id == PROTO_ID_HEARTBEAT((uint32_t)param_get(PARAM_HOST_NODE_ID)))
+            on_host_heartbeat(f);
+        else
+            ctl.view.frames_foreign++;
         break;
     }
 }

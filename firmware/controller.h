@@ -69,6 +69,7 @@ typedef struct {
     /* counters */
     uint32_t commands;          /* host commands received */
     uint32_t commands_refused;
+    uint32_t commands_foreign;  /* refused: from a node other than HOST_NODE_ID (Source) */
     uint8_t last_refusal;       /* proto_refusal_t of the last refused command (its EMCY's reason) */
     uint32_t frames_rx;
     uint32_t frames_malformed;  /* addressed to the controller, undecodable */

@@ -93,6 +93,8 @@ static seq_event_t cmd_start(seq_t *s, const seq_in_t *in)
         return refuse(s, SEQ_REFUSED_LIMIT);
     if (in->method_conflict)
         return refuse(s, SEQ_REFUSED_METHOD);
+    if (!in->at_rest) /* its tare must read a still load */
+        return refuse(s, SEQ_REFUSED_MOVING);
     s->tare_only = false;
     s->armed = false;
     s->broken = false;
@@ -137,6 +139,8 @@ static seq_event_t cmd_tare(seq_t *s, const seq_in_t *in)
         return refuse(s, SEQ_REFUSED_NO_PLANT);
     if (!in->ready)
         return refuse(s, SEQ_REFUSED_CALIBRATION);
+    if (!in->at_rest) /* a coasting crosshead pulls on the load cell */
+        return refuse(s, SEQ_REFUSED_MOVING);
     s->tare_only = true;
     return enter(s, PROTO_STATE_TARE);
 }

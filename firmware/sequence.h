@@ -52,6 +52,7 @@ typedef struct {
     bool fault_clearable;     /* no fault cause present */
     bool can_move;            /* NMT operational */
     bool method_conflict;     /* the test method's parameters contradict each other */
+    bool at_rest;             /* the crosshead has stood still for a while (a tare reads a still load) */
 } seq_in_t;
 
 /* A refusal is the reason the controller sends on the bus (proto_refusal_t,
@@ -66,6 +67,7 @@ typedef enum {
     SEQ_REFUSED_VALUE = PROTO_REFUSED_VALUE,             /* argument out of range (jog speed) */
     SEQ_REFUSED_CLEAR = PROTO_REFUSED_FAULT_PRESENT,     /* clear while a fault cause is still present */
     SEQ_REFUSED_METHOD = PROTO_REFUSED_METHOD,           /* START with crossed test-method windows */
+    SEQ_REFUSED_MOVING = PROTO_REFUSED_MOVING,           /* TARE or START with the crosshead not at rest */
 } seq_verdict_t;
 
 typedef struct {

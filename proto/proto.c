@@ -322,20 +322,21 @@ proto_err_t proto_decode_sensor(const struct can_frame *f, proto_sensor_t *m)
 
 void proto_encode_host_cmd(struct can_frame *f, const proto_host_cmd_t *m)
 {
-    int32_t raw[] = { m->command, m->argument };
+    int32_t raw[] = { m->command, m->source, m->argument };
     pack_id(PROTO_ID_HOST_CMD, raw, f);
 }
 
 proto_err_t proto_decode_host_cmd(const struct can_frame *f, proto_host_cmd_t *m)
 {
-    int32_t raw[2];
+    int32_t raw[3];
     proto_err_t err = unpack_checked(f, PROTO_ID_HOST_CMD, sig_host_cmd, raw);
     if (err != PROTO_OK)
         return err;
     if (raw[0] < PROTO_CMD_START || raw[0] > PROTO_CMD_CLEAR_FAULT)
         return PROTO_E_VALUE;
     m->command = (uint8_t)raw[0];
-    m->argument = raw[1];
+    m->source = (uint8_t)raw[1];
+    m->argument = raw[2];
     return PROTO_OK;
 }
 

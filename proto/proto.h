@@ -122,7 +122,9 @@ typedef enum {
     PROTO_REFUSED_FAULT_PRESENT = 7,   /* CLEAR_FAULT while a fault cause is still present */
     PROTO_REFUSED_METHOD = 8,          /* START with a test method whose windows are crossed */
     PROTO_REFUSED_NO_RESULTS = 9,      /* RESULTS with no result set */
-    PROTO_REFUSED_COUNT = 10,
+    PROTO_REFUSED_MOVING = 10,         /* TARE or START while the crosshead still moves */
+    PROTO_REFUSED_NOT_AUTHORIZED = 11, /* a command from a node other than HOST_NODE_ID */
+    PROTO_REFUSED_COUNT = 12,
 } proto_refusal_t;
 #define PROTO_EMCY_REFUSED_BASE 0xFF10U /* device specific (CiA 301 0xFFxx) */
 #define PROTO_EMCY_REFUSED(reason) ((uint16_t)(PROTO_EMCY_REFUSED_BASE + (reason)))
@@ -230,7 +232,9 @@ typedef struct {
     uint8_t inputs;     /* HAL_IN_* bits, 4 bits */
     uint8_t seq;        /* modulo 16 */
 } proto_sensor_t;
-typedef struct { uint8_t command; int32_t argument; } proto_host_cmd_t;
+/* source: the sending node's id (a CAN frame does not say who sent it; the
+ * controller takes commands from its host's id only: HOST_NODE_ID). */
+typedef struct { uint8_t command; int32_t argument; uint8_t source; } proto_host_cmd_t;
 typedef struct { int32_t velocity_nm_per_s; bool enable; uint8_t seq; } proto_drive_cmd_t;
 /* Expedited SDO (CiA 301): command specifier byte, index, subindex, 4 data bytes. */
 typedef struct { uint8_t command; uint16_t index; uint8_t subindex; uint32_t data; } proto_sdo_t;

@@ -54,6 +54,8 @@ const char *proto_emcy_name(uint16_t code)
     case PROTO_EMCY_REFUSED(PROTO_REFUSED_FAULT_PRESENT): return "refused_fault_present";
     case PROTO_EMCY_REFUSED(PROTO_REFUSED_METHOD): return "refused_method";
     case PROTO_EMCY_REFUSED(PROTO_REFUSED_NO_RESULTS): return "refused_no_results";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_MOVING): return "refused_moving";
+    case PROTO_EMCY_REFUSED(PROTO_REFUSED_NOT_AUTHORIZED): return "refused_not_authorized";
     default: return "unknown";
     }
 }
@@ -70,6 +72,8 @@ const char *proto_refusal_text(uint8_t reason)
     case PROTO_REFUSED_FAULT_PRESENT: return "a fault cause is still present";
     case PROTO_REFUSED_METHOD: return "the test method's windows are crossed (lower >= upper)";
     case PROTO_REFUSED_NO_RESULTS: return "there is no result set";
+    case PROTO_REFUSED_MOVING: return "the crosshead is still moving (a tare needs it at rest)";
+    case PROTO_REFUSED_NOT_AUTHORIZED: return "the command came from a node other than the controller's host (HOST_NODE_ID)";
     default: return "unknown reason";
     }
 }

@@ -80,7 +80,7 @@ static void send_heartbeat(console_t *c, uint8_t state)
 static void send_cmd(console_t *c, uint8_t command, int32_t argument)
 {
     struct can_frame f;
-    proto_host_cmd_t m = { command, argument };
+    proto_host_cmd_t m = { command, argument, PROTO_NODE_HOST };
     proto_encode_host_cmd(&f, &m);
     console_send(c, &f);
 }

@@ -382,7 +382,7 @@ static void test_results_on_request(void **state)
     result_frames = 0;
     can_mem_set_tap(&run.bus, count_results, NULL);
     struct can_frame f;
-    proto_host_cmd_t cmd = { PROTO_CMD_RESULTS, 0 };
+    proto_host_cmd_t cmd = { PROTO_CMD_RESULTS, 0, PROTO_NODE_HOST };
     proto_encode_host_cmd(&f, &cmd);
     assert_int_equal(can_send(run.host_port, &f), CAN_OK);
     for (int i = 0; i < 2 * PROTO_RES_COUNT; i++)

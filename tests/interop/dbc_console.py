@@ -94,6 +94,10 @@ def value_of(values, msg: Message, signal: str, name: str) -> int:
     raise KeyError(name)
 
 
+# HOST_CMD says who sends it (Source): the controller takes commands from its host only.
+HOST_NODE = 3
+
+
 def main() -> int:
     if len(sys.argv) not in (3, 4):
         print(__doc__, file=sys.stderr)
@@ -146,7 +150,7 @@ def main() -> int:
                                                      SdoSubindex=0, **{sdo_param: sdo_value})))
                     sdo_sent = True
                 if started_at is None and sdo_done and int(sig["Flags"]) & peer_alive and state == "idle":
-                    bus.send(can.Message(arbitration_id=cmd.id, data=encode(cmd, Command=start),
+                    bus.send(can.Message(arbitration_id=cmd.id, data=encode(cmd, Command=start, Source=HOST_NODE),
                                          is_extended_id=False))
                     started_at = time.monotonic()
                     print(f"dbc_console: plant alive, START sent (Command={start})", file=sys.stderr)

@@ -135,7 +135,8 @@ static void push(const struct can_frame *f)
 void fw_send_cmd(uint8_t command, int32_t argument)
 {
     struct can_frame f;
-    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = command, .argument = argument });
+    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = command, .argument = argument,
+                                                    .source = PROTO_NODE_HOST });
     push(&f);
 }
 

@@ -4,7 +4,8 @@
 #include <stddef.h>                 /* for cmocka.h */
 #include <cmocka.h>                 /* the test framework */
 #include <stdint.h>                 /* uint32_t */
-#include "firmware/controller.h"    /* under test */
+#include "firmware/controller.h"
+#include "firmware/params.h"       /* param_get */    /* under test */
 #include "proto/proto.h"            /* codec */
 #include "tests/mocks/fw_harness.h" /* the controller on the mocked HAL */
 #include "tests/mocks/hal_mock.h"   /* hal_mock */
@@ -24,7 +25,7 @@ static void jogging(int32_t v)
 static struct can_frame host_cmd(uint8_t cmd, int32_t arg)
 {
     struct can_frame f;
-    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = cmd, .argument = arg });
+    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = cmd, .argument = arg, .source = PROTO_NODE_HOST });
     return f;
 }
 
@@ -156,7 +157,7 @@ static void test_status_in_the_tick_of_a_change_and_tx_failures(void **state)
 {
     (void)state;
     fw_boot();
-    fw_steps(5);
+    fw_steps(12); /* at rest: ACQ_STILL_SAMPLES still samples */
     hal_mock_tx_clear();
     fw_send_cmd(PROTO_CMD_TARE, 0);
     fw_step();
@@ -299,6 +300,72 @@ static void test_refusals_are_one_emcy_a_tick(void **state)
     assert_int_equal(hal_mock_tx_count(EMCY_ID, NULL), 2);
 }
 
+
+/* Command authority: HOST_CMD from a node other than HOST_NODE_ID (Source)
+ * moves nothing and says so (EMCY refused_not_authorized); its STOP is taken,
+ * and the host's own commands work. TARE and START want the crosshead at
+ * rest: right after a jog they are refused (refused_moving). */
+static void send_cmd_from(uint8_t source, uint8_t cmd, int32_t arg)
+{
+    struct can_frame f;
+    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = cmd, .argument = arg, .source = source });
+    hal_mock_rx_push(&f);
+}
+
+static void test_command_authority_and_rest(void **state)
+{
+    (void)state;
+    fw_boot();
+    fw_steps(12);
+    const uint8_t rogue = 0x05;
+    uint8_t rogue_cmds[] = { PROTO_CMD_START, PROTO_CMD_JOG, PROTO_CMD_TARE, PROTO_CMD_CLEAR_FAULT,
+                             PROTO_CMD_RETURN };
+    for (size_t i = 0; i < sizeof rogue_cmds; i++) {
+        hal_mock_tx_clear();
+        send_cmd_from(rogue, rogue_cmds[i], 100000);
+        fw_steps(5);
+        assert_int_equal(ctl_view()->state, PROTO_STATE_IDLE);
+        assert_false(hal_mock.drive_enable);
+        proto_emcy_t m = last_emcy();
+        assert_int_equal(m.code, PROTO_EMCY_REFUSED(PROTO_REFUSED_NOT_AUTHORIZED));
+        assert_int_equal(m.value, rogue_cmds[i]);
+    }
+    assert_int_equal(ctl_view()->commands_foreign, 5);
+    /* the host jogs; the rogue's STOP is taken */
+    fw_send_cmd(PROTO_CMD_JOG, 200000);
+    fw_steps(20);
+    assert_int_equal(ctl_view()->state, PROTO_STATE_JOG);
+    assert_true(hal_mock.drive_enable);
+    send_cmd_from(rogue, PROTO_CMD_STOP, 0);
+    fw_step();
+    assert_false(hal_mock.drive_enable);
+    assert_int_equal(ctl_view()->state, PROTO_STATE_HOLD);
+    /* the host's jog, ended by JOG 0: the crosshead coasts a few ticks, and
+     * TARE and START are refused until it is at rest */
+    fw_boot();
+    fw_steps(12);
+    fw_send_cmd(PROTO_CMD_JOG, 200000);
+    fw_steps(20);
+    fw_send_cmd(PROTO_CMD_JOG, 0);
+    fw_step();
+    assert_int_equal(ctl_view()->state, PROTO_STATE_IDLE);
+    expect_refusal_emcy(PROTO_CMD_TARE, 0, PROTO_REFUSED_MOVING, 0);
+    expect_refusal_emcy(PROTO_CMD_START, 0, PROTO_REFUSED_MOVING, 0);
+    fw_steps(15);
+    fw_send_cmd(PROTO_CMD_TARE, 0);
+    fw_step();
+    assert_int_equal(ctl_view()->state, PROTO_STATE_TARE);
+    /* the host id is a parameter: the same node is a rogue once another is host */
+    fw_steps(300);
+    fw_send_sdo(PROTO_SDO_CCS_DOWNLOAD, 0x2074, 0, rogue);
+    fw_step();
+    assert_int_equal(param_get(PARAM_HOST_NODE_ID), rogue);
+    expect_refusal_emcy(PROTO_CMD_JOG, 100000, PROTO_REFUSED_NOT_AUTHORIZED, 0);
+    send_cmd_from(rogue, PROTO_CMD_JOG, 100000);
+    fw_step();
+    assert_int_equal(ctl_view()->state, PROTO_STATE_JOG);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -310,6 +377,7 @@ int main(void)
         cmocka_unit_test(test_one_drive_write_per_tick_and_the_view),
         cmocka_unit_test(test_status_in_the_tick_of_a_change_and_tx_failures),
         cmocka_unit_test(test_a_refused_command_says_why),
+        cmocka_unit_test(test_command_authority_and_rest),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

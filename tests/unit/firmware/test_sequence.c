@@ -21,7 +21,8 @@ static const seq_cfg_t cfg = {
 
 static seq_in_t ready(void)
 {
-    return (seq_in_t){ .peer_ok = true, .ready = true, .can_move = true, .fault_clearable = true, .fresh = true };
+    return (seq_in_t){ .peer_ok = true, .ready = true, .can_move = true, .fault_clearable = true, .fresh = true,
+                       .at_rest = true };
 }
 
 static seq_t idle(void)

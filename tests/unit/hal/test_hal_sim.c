@@ -123,7 +123,7 @@ static void test_other_frames_go_to_the_fifo_with_overruns(void **state)
     struct can_frame f, got;
     assert_false(hal_can_receive(&got));
     for (int i = 0; i < HAL_SIM_FIFO_LEN + 5; i++) {
-        proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = PROTO_CMD_JOG, .argument = i });
+        proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = PROTO_CMD_JOG, .argument = i, .source = PROTO_NODE_HOST });
         can_send(plant, &f);
     }
     hal_sim_tick();
@@ -212,7 +212,7 @@ static void test_controller_in_lockstep_over_can(void **state)
         mini_plant_process(&p);
     }
     assert_true(ctl_view()->flags & PROTO_FLAG_PEER_OK);
-    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = PROTO_CMD_START });
+    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = PROTO_CMD_START, .source = PROTO_NODE_HOST });
     can_send(plant, &f);
     double pos_a = 0;
     for (int t = 0; t < 62000; t++) {
@@ -235,7 +235,7 @@ static void test_controller_in_lockstep_over_can(void **state)
     assert_int_equal(ctl_view()->sample_seq_gaps, 0);
     assert_int_equal(ctl_view()->fault_code, 0);
     /* STOP over the bus: HOLD, drive off */
-    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = PROTO_CMD_STOP });
+    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = PROTO_CMD_STOP, .source = PROTO_NODE_HOST });
     can_send(plant, &f);
     hal_sim_tick();
     ctl_tick();

@@ -70,11 +70,12 @@ static void test_round_trips(void **state)
         assert_int_equal(r2.total, r.total);
         assert_int_equal(r2.set_seq, r.set_seq);
 
-        proto_host_cmd_t h = { (uint8_t)(1 + rnd() % 7), (int32_t)rnd() }, h2;
+        proto_host_cmd_t h = { (uint8_t)(1 + rnd() % 7), (int32_t)rnd(), (uint8_t)rnd() }, h2;
         proto_encode_host_cmd(&f, &h);
         assert_int_equal(proto_decode_host_cmd(&f, &h2), PROTO_OK);
         assert_int_equal(h2.command, h.command);
         assert_int_equal(h2.argument, h.argument);
+        assert_int_equal(h2.source, h.source);
 
         proto_sdo_t sd = { (uint8_t)rnd(), (uint16_t)rnd(), (uint8_t)rnd(), rnd() }, sd2;
         proto_encode_sdo(&f, PROTO_ID_SDO_RX(PROTO_NODE_CONTROLLER), &sd);
@@ -143,7 +144,7 @@ static void test_bad_frames(void **state)
     bad.can_id = 0x183;
     assert_int_equal(proto_decode_sensor(&bad, &out), PROTO_E_ID);
 
-    proto_host_cmd_t h = { PROTO_CMD_START, 0 }, h2;
+    proto_host_cmd_t h = { PROTO_CMD_START, 0, PROTO_NODE_HOST }, h2;
     proto_encode_host_cmd(&f, &h);
     f.data[0] = 99; /* unknown command */
     assert_int_equal(proto_decode_host_cmd(&f, &h2), PROTO_E_VALUE);
