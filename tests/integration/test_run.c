@@ -516,6 +516,62 @@ static void test_bus_random_loss(void **state)
     run_close(&run);
 }
 
+/* A rogue node on the bus (its own port, node 5) sends START and JOG on the
+ * command id before the console's test and during it: nothing moves for it
+ * (the plant's truth), each gets refused_not_authorized on the bus, and the
+ * console's test runs as if it were not there. */
+static void test_rogue_node_moves_nothing(void **state)
+{
+    (void)state;
+    static run_config_t cfg;
+    run_config_defaults(&cfg);
+    strcpy(cfg.specimen, "elastic");
+    open_run(&cfg);
+    can_port_t *rogue = can_mem_port_open(&run.bus, "rogue");
+    assert_non_null(rogue);
+    struct can_frame f;
+    for (int i = 0; i < 20; i++) /* booted, the console still configuring */
+        run_tick(&run);
+    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = PROTO_CMD_JOG, .argument = 1000000, .source = 5 });
+    assert_int_equal(can_send(rogue, &f), CAN_OK);
+    for (int i = 0; i < 10; i++)
+        run_tick(&run);
+    assert_near(run.plant.truth.velocity_m_per_s, 0.0, 0.0);
+    assert_false(run.plant.truth.drive_enabled);
+    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = PROTO_CMD_START, .source = 5 });
+    assert_int_equal(can_send(rogue, &f), CAN_OK);
+    for (int i = 0; i < 10; i++)
+        run_tick(&run);
+    assert_false(run.plant.truth.drive_enabled);
+    int refusals = 0;
+    while (can_recv(rogue, &f) == CAN_OK) {
+        proto_emcy_t m;
+        if (f.can_id == PROTO_ID_EMCY(PROTO_NODE_CONTROLLER) &&
+            proto_decode_emcy(&f, PROTO_NODE_CONTROLLER, &m) == PROTO_OK &&
+            m.code == PROTO_EMCY_REFUSED(PROTO_REFUSED_NOT_AUTHORIZED))
+            refusals++;
+    }
+    assert_int_equal(refusals, 2);
+    /* mid-pull, a rogue JOG backwards changes nothing in the pull */
+    while (run_tick(&run) && run.console.phase != CONSOLE_RUNNING) {
+    }
+    for (int i = 0; i < 1000; i++)
+        run_tick(&run);
+    double v = run.plant.truth.velocity_m_per_s;
+    proto_encode_host_cmd(&f, &(proto_host_cmd_t){ .command = PROTO_CMD_JOG, .argument = -1000000, .source = 5 });
+    can_send(rogue, &f);
+    for (int i = 0; i < 10; i++)
+        run_tick(&run);
+    assert_rel(run.plant.truth.velocity_m_per_s, v, 0.01); /* still the pull at 5 mm/min */
+    while (run_tick(&run)) {
+        while (can_recv(rogue, &f) == CAN_OK) { /* its queue must not fill */
+        }
+    }
+    assert_int_equal(run.console.phase, CONSOLE_DONE);
+    assert_int_equal(ctl_view()->commands_foreign, 3);
+    run_close(&run);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -530,6 +586,7 @@ int main(void)
         cmocka_unit_test(test_fault_adc_open_circuit), cmocka_unit_test(test_fault_encoder_stuck),
         cmocka_unit_test(test_fault_bus_off),        cmocka_unit_test(test_fault_bus_burst),
         cmocka_unit_test(test_fault_controller_reset), cmocka_unit_test(test_bus_random_loss),
+        cmocka_unit_test(test_rogue_node_moves_nothing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
