@@ -322,6 +322,20 @@ static void dispatch(console_t *c, const struct can_frame *f)
         c->stats.malformed++;
 }
 
+void console_feed(console_t *c, const struct can_frame *f)
+{
+    c->stats.frames++;
+    dispatch(c, f);
+}
+
+void console_attach(console_t *c)
+{
+    if (c->phase != CONSOLE_WAIT_BOOT)
+        return;
+    set_phase(c, CONSOLE_CONFIGURE);
+    send_next_param(c);
+}
+
 void console_process(console_t *c)
 {
     struct can_frame f;
@@ -330,10 +344,13 @@ void console_process(console_t *c)
         if (c->heartbeat_syncs > 0)
             send_heartbeat(c, PROTO_HB_BOOTUP);
     }
-    while (can_recv(c->port, &f) == CAN_OK) {
-        c->stats.frames++;
-        dispatch(c, &f);
-    }
+    while (can_recv(c->port, &f) == CAN_OK)
+        console_feed(c, &f);
+    console_poll(c);
+}
+
+void console_poll(console_t *c)
+{
     uint32_t waited = c->syncs - c->phase_since;
     switch (c->phase) {
     case CONSOLE_WAIT_BOOT:

@@ -101,6 +101,15 @@ typedef struct {
 void console_init(console_t *c, can_port_t *port, const int32_t fw_values[PARAM_COUNT],
                   const console_events_t *events);
 void console_process(console_t *c);
+/* console_process() in two halves, for a node that owns the port itself and
+ * hands the console the frames (the interactive console, operator.h): one
+ * received frame, and the timeouts and retries of the phase it is in. */
+void console_feed(console_t *c, const struct can_frame *f);
+void console_poll(console_t *c);
+/* Configure now, without waiting for the controller's heartbeat: for a
+ * console that joins a machine already running (its STATUS known), whose
+ * boot-up it will never hear. Only in CONSOLE_WAIT_BOOT; else nothing. */
+void console_attach(console_t *c);
 /* How long, in syncs (ms at the controller's 1 kHz tick), the console waits
  * after configuring for STATUS to report the plant alive (PEER_OK) before it
  * gives up; START goes out the moment it does. 2 000 unless set: in lockstep
