@@ -25,6 +25,7 @@
 #include <stdlib.h>                         /* strtod */
 #include <string.h>                         /* strerror */
 #include <time.h>                           /* clock_gettime */
+#include <unistd.h>                         /* isatty */
 #include "firmware/controller.h"            /* ctl_init, ctl_tick, ctl_view */
 #include "firmware/params.h"                /* param_get */
 #include "hal/can_open.h"                   /* can_open, can_link_t */
@@ -34,6 +35,7 @@
 #include "cli.h"                            /* exit codes, the three entry points */
 #include "cli_options.h"                    /* cli_test_option */
 #include "host/console/console.h"           /* console_t */
+#include "cli_operator.h"                   /* cli_operator: the interactive console */
 #include "host/common/paced.h"              /* paced_*, paced_hist_* */
 #include "host/plant/plant.h"               /* plant_t */
 #include "host/plant/plant_node.h"          /* plant_node_t */
@@ -696,12 +698,42 @@ static can_status_t log_recv(can_port_t *port, struct can_frame *f)
 
 static const can_port_ops_t log_port_ops = { .send = log_send, .recv = log_recv, .wait = NULL };
 
+/* A console's settings completed (cli_operator.h): the same checks and
+ * calibration as run_open() (the host knows its load cell), the separate
+ * processes' sensor timeout, the telemetry decimated until the traffic fits
+ * half the bus. */
+static int console_complete_settings(run_config_t *cfg, double bitrate, char *err, size_t err_len)
+{
+    settings_t *s = &cfg->settings;
+    static plant_config_t plant_cfg;
+    plant_node_config_t node_cfg;
+    if (run_machine_config(cfg, &plant_cfg, &node_cfg, err, err_len) != 0)
+        return -1;
+    /* Separate processes: the sensor timeout the firmware boots with here,
+     * unless the user chose one (the console downloads every parameter). */
+    if (!s->fw_set[PARAM_SENSOR_TIMEOUT_MS])
+        s->fw[PARAM_SENSOR_TIMEOUT_MS] = NODES_SENSOR_TIMEOUT_MS;
+    busload_machine_cfg_t bc;
+    busload_machine_defaults(&bc);
+    bc.telemetry_period_ms = (uint32_t)s->fw[PARAM_TELEMETRY_PERIOD_MS];
+    bc.plant_heartbeat_ms = (uint32_t)s->hp.v[HPARAM_PLANT_HEARTBEAT_MS];
+    uint32_t fit = busload_fit_telemetry_ms(&bc, (uint32_t)bitrate, BUSLOAD_LIMIT_PPM,
+                                            (uint32_t)param_table[PARAM_TELEMETRY_PERIOD_MS].max);
+    if (fit == 0) {
+        snprintf(err, err_len, "the machine's traffic does not fit half of a %.0f bit/s bus", bitrate);
+        return -1;
+    }
+    s->fw[PARAM_TELEMETRY_PERIOD_MS] = (int32_t)fit;
+    return 0;
+}
+
 static void console_usage(FILE *out)
 {
     fprintf(out,
             "usage: tensile console --bus NAME [--out DIR] [--seed N] [--specimen NAME]\n"
             "                       [--method FILE] [--set KEY=VALUE]... [--max-time S] [--wait S]\n"
-            "                       [--bitrate BPS] [--rx-loss PCT] [--no-plot] [--quiet]\n\n"
+            "                       [--bitrate BPS] [--rx-loss PCT] [--no-plot] [--quiet]\n"
+            "                       [--interactive | --batch]\n\n"
             "The operator's node on a real bus: waits for the controller, downloads the\n"
             "parameters by SDO, starts the test, records it and writes into DIR (default\n"
             "out) what `tensile run` writes: curve.csv, results.csv, report.txt and can.log\n"
@@ -713,6 +745,11 @@ static void console_usage(FILE *out)
             "                 its plant, for S seconds (default 10)\n"
             "  --rx-loss PCT  drop PCT %% of the good frames received (udp only: soaks, tests)\n"
             "  --no-plot      no report.pdf and plot.png (the report's gnuplot page)\n"
+            "  --interactive  the operator's terminal (the default when stdin and stdout are\n"
+            "                 terminals): attach to a running machine, jog, tare, start, stop,\n"
+            "                 get/set parameters, load a method (docs/console.md); each test\n"
+            "                 into DIR, the next ones into DIR-2, DIR-3 ...\n"
+            "  --batch        the batch node even on a terminal\n"
             "exit status: 0 completed, 1 fault or no break, 2 bad usage or input, 3 output error,\n"
             "128 + N stopped by signal N (the crosshead stopped, the files whole)\n");
 }
@@ -726,9 +763,21 @@ int cli_console(int argc, char **argv)
         { "wait", required_argument, NULL, 'w' },     { "bitrate", required_argument, NULL, 'B' },
         { "quiet", no_argument, NULL, 'q' },          { "help", no_argument, NULL, 'h' },
         { "rx-loss", required_argument, NULL, 'L' },  { "no-plot", no_argument, NULL, 'n' },
+        { "interactive", no_argument, NULL, 'I' },    { "batch", no_argument, NULL, 'A' },
         CLI_OPTION_METHOD,
         { 0, 0, 0, 0 },
     };
+    /* Interactive on a terminal, or as told; decided before the options are
+     * read, since the interactive session takes --method last (its `load`
+     * replaces it; a --set keeps its value either way: method.h). */
+    bool interactive = isatty(0) && isatty(1);
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--interactive") == 0)
+            interactive = true;
+        else if (strcmp(argv[i], "--batch") == 0)
+            interactive = false;
+    }
+    const char *method = NULL;
     static run_config_t cfg;
     run_config_defaults(&cfg);
     const char *bus = NULL, *out_dir = "out";
@@ -739,6 +788,17 @@ int cli_console(int argc, char **argv)
     optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "b:o:s:p:S:M:m:w:B:qh", options, NULL)) != -1) {
+        if (opt == 'I' || opt == 'A')
+            continue; /* read above */
+        if (opt == CLI_OPT_METHOD && interactive) {
+            if (method) {
+                fprintf(stderr, "tensile console: --method %s: one method at a time (%s is given already)\n", optarg,
+                        method);
+                return CLI_EXIT_USAGE;
+            }
+            method = optarg;
+            continue;
+        }
         int shared = cli_test_option("console", opt, optarg, &cfg);
         if (shared < 0)
             return CLI_EXIT_USAGE;
@@ -776,36 +836,31 @@ int cli_console(int argc, char **argv)
         console_usage(stderr);
         return CLI_EXIT_USAGE;
     }
-    /* The same checks and calibration as run_open(): the host knows its load cell. */
+    if (interactive) { /* an operator's terminal (docs/console.md) */
+        static can_link_t link;
+        if (open_bus("console", &link, bus) != 0)
+            return CLI_EXIT_USAGE;
+        cli_operator_args_t oa = { .base = &cfg, .method = method, .complete = console_complete_settings,
+                                   .link = &link, .bus = bus, .out_dir = out_dir, .bitrate = bitrate,
+                                   .wait_s = wait_s, .want_plot = want_plot };
+        int rc = cli_operator(&oa);
+        print_port_stats("console", &link);
+        can_close(&link);
+        return rc;
+    }
     settings_t *s = &cfg.settings;
-    static plant_config_t plant_cfg;
-    plant_node_config_t node_cfg;
-    if (run_machine_config(&cfg, &plant_cfg, &node_cfg, err, sizeof err) != 0) {
+    uint32_t asked_ms = (uint32_t)s->fw[PARAM_TELEMETRY_PERIOD_MS];
+    if (console_complete_settings(&cfg, bitrate, err, sizeof err) != 0) {
         fprintf(stderr, "tensile console: %s\n", err);
         return CLI_EXIT_USAGE;
     }
-    /* Separate processes: the sensor timeout the firmware boots with here,
-     * unless the user chose one (the console downloads every parameter). */
-    if (!s->fw_set[PARAM_SENSOR_TIMEOUT_MS])
-        s->fw[PARAM_SENSOR_TIMEOUT_MS] = NODES_SENSOR_TIMEOUT_MS;
-
-    /* The bus budget: decimate the telemetry until the traffic fits half the bus. */
     busload_machine_cfg_t bc;
     busload_machine_defaults(&bc);
     bc.telemetry_period_ms = (uint32_t)s->fw[PARAM_TELEMETRY_PERIOD_MS];
     bc.plant_heartbeat_ms = (uint32_t)s->hp.v[HPARAM_PLANT_HEARTBEAT_MS];
-    uint32_t fit = busload_fit_telemetry_ms(&bc, (uint32_t)bitrate, BUSLOAD_LIMIT_PPM,
-                                            (uint32_t)param_table[PARAM_TELEMETRY_PERIOD_MS].max);
-    if (fit == 0) {
-        fprintf(stderr, "tensile console: the machine's traffic does not fit half of a %.0f bit/s bus\n", bitrate);
-        return CLI_EXIT_USAGE;
-    }
-    if (fit != bc.telemetry_period_ms) {
+    if (bc.telemetry_period_ms != asked_ms)
         fprintf(stderr, "tensile console: telemetry decimated from every %u ms to every %u ms to fit %.0f bit/s\n",
-                bc.telemetry_period_ms, fit, bitrate);
-        s->fw[PARAM_TELEMETRY_PERIOD_MS] = (int32_t)fit;
-        bc.telemetry_period_ms = fit;
-    }
+                asked_ms, bc.telemetry_period_ms, bitrate);
     busload_t bl;
     busload_machine(&bl, &bc);
     if (!quiet)

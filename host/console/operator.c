@@ -439,7 +439,7 @@ static void cmd_start(op_t *op)
 static void cmd_stop(op_t *op)
 {
     if (op->recording && !console_finished(&op->rec)) {
-        console_abort(&op->rec, "stopped by the operator: the crosshead held, the data up to here kept");
+        console_abort(&op->rec, "stopped by the operator");
         op->stop_sent = true;
         op_log(op, "stop: STOP sent; test %u ends (its record for %.1f s more)", op->tests, STOP_RECORD_MS * 1e-3);
     } else if (op->have_status && op->status.state == PROTO_STATE_JOG) {
