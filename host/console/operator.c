@@ -58,7 +58,7 @@ const char *op_sdo_abort_text(uint32_t code)
     case PROTO_SDO_ABORT_NO_SUB: return "sub-index does not exist";
     case PROTO_SDO_ABORT_RANGE_HIGH: return "value too high";
     case PROTO_SDO_ABORT_RANGE_LOW: return "value too low";
-    case PROTO_SDO_ABORT_STATE: return "not in this state (the key changes only while no test runs)";
+    case PROTO_SDO_ABORT_STATE: return "not now: the key changes only between tests";
     case PROTO_SDO_ABORT_READ_ONLY: return "read only";
     default: return "unknown";
     }
@@ -173,10 +173,20 @@ static void on_status(op_t *op, const proto_status_t *m)
 
 static void on_telem_force(op_t *op, const proto_telem_force_t *m)
 {
-    if (op->have_seq)
-        op->telemetry_lost += (uint8_t)(m->seq - op->last_seq - 1U);
+    if (op->have_seq) {
+        /* A lost sample shows in the 8-bit counter and in the 16-bit sample
+         * time alike; a counter that restarts (the controller reconfigured)
+         * shows in the counter only, a slower period the controller had
+         * before our start in the time only: the smaller of the two. */
+        uint32_t by_seq = (uint8_t)(m->seq - op->last_seq - 1U);
+        uint32_t period = (uint32_t)op->settings.fw[PARAM_TELEMETRY_PERIOD_MS];
+        uint32_t dt = (uint16_t)(m->time_ms - op->last_time_ms);
+        uint32_t by_time = (period > 0 && dt >= period) ? dt / period - 1U : 0;
+        op->telemetry_lost += by_time < by_seq ? by_time : by_seq;
+    }
     op->have_seq = true;
     op->last_seq = m->seq;
+    op->last_time_ms = m->time_ms;
     op->pending = *m;
     op->force_pending = true;
 }
@@ -220,7 +230,7 @@ static void on_sdo(op_t *op, const proto_sdo_t *m)
     char value[48];
     if (m->command == PROTO_SDO_ABORT) {
         op->sdo_kind = OP_SDO_NONE;
-        op_log(op, "%s %s: the controller answered SDO abort 0x%08X (%s); nothing changed",
+        op_log(op, "%s %s: SDO abort 0x%08X, %s; nothing changed",
                kind == OP_SDO_GET ? "get" : "set", d->key, (unsigned)m->data, op_sdo_abort_text(m->data));
     } else if (kind == OP_SDO_GET && m->command == PROTO_SDO_SCS_UPLOAD) {
         op->sdo_kind = OP_SDO_NONE;

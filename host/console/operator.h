@@ -80,6 +80,7 @@ typedef struct {
     proto_telem_force_t pending;
     bool have_seq;
     uint8_t last_seq;
+    uint16_t last_time_ms;
     uint16_t fault_code; /* the last fault's EMCY code (0: none, or reset) */
 
     /* the bus, as this session saw it */
