@@ -451,6 +451,8 @@ static void cmd_stop(op_t *op)
     if (op->recording && !console_finished(&op->rec)) {
         console_abort(&op->rec, "stopped by the operator");
         op->stop_sent = true;
+        op->stopping = true; /* the last moment on record counts from now */
+        op->stop_at_ms = op->stop_again_ms = op->now_ms;
         op_log(op, "stop: STOP sent; test %u ends (its record for %.1f s more)", op->tests, STOP_RECORD_MS * 1e-3);
     } else if (op->have_status && op->status.state == PROTO_STATE_JOG) {
         send_cmd(op, PROTO_CMD_JOG, 0);
