@@ -14,6 +14,7 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #   valgrind: instruction counts in make bench
 #   can-utils: log2asc/canplayer read the CAN log back
 #   user-mode-linux + busybox-static: the guest with real SocketCAN (tools/uml)
+#   tmux: drives the interactive console by keys (tests/interop/test_console_tmux.sh)
 #   python3-can + python3-msgpack: the independent peer of the UDP transport
 #   python3-canmatrix: a second reader of docs/tensile.dbc (tests/interop/test_dbc_canmatrix.sh)
 #   lammps: the reference code beside the DEM in make bench (tools/bench_lammps.sh)
@@ -27,7 +28,7 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #     libc6:arm64 must have the native libc6's version, so apt may upgrade the
 #     native libc6 with it (a stable update); libgomp1 is for -fopenmp.
 optional="gcc-arm-none-eabi libnewlib-arm-none-eabi gnuplot-nox poppler-utils valgrind can-utils
-          user-mode-linux busybox-static python3-can python3-msgpack python3-canmatrix lammps clang libclang-rt-dev cppcheck
+          user-mode-linux busybox-static tmux python3-can python3-msgpack python3-canmatrix lammps clang libclang-rt-dev cppcheck
           gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libc6:arm64 libcmocka0:arm64
           libcsv3:arm64 libmsgpackc2:arm64 libgomp1:arm64"
 if [ "${TENSILE_DEPS:-all}" = all ]; then
