@@ -837,6 +837,11 @@ int cli_console(int argc, char **argv)
         return CLI_EXIT_USAGE;
     }
     if (interactive) { /* an operator's terminal (docs/console.md) */
+        if (!isatty(0)) {
+            fprintf(stderr, "tensile console: --interactive wants a terminal on stdin (--batch, or leave it out, "
+                            "for the batch node)\n");
+            return CLI_EXIT_USAGE;
+        }
         static can_link_t link;
         if (open_bus("console", &link, bus) != 0)
             return CLI_EXIT_USAGE;

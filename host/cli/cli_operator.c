@@ -162,7 +162,7 @@ int cli_operator(const cli_operator_args_t *a)
     op_set_heartbeat(&op, (uint32_t)cfg.settings.hp.v[HPARAM_HOST_HEARTBEAT_MS]);
     op_set_plant_wait(&op, (uint32_t)(a->wait_s * 1e3));
     if (!screen_enter(0, stdout)) {
-        fprintf(stderr, "tensile console: --interactive wants a terminal on stdin (or leave it out for the batch node)\n");
+        fprintf(stderr, "tensile console: cannot set the terminal up for keys: %s\n", strerror(errno));
         return CLI_EXIT_USAGE;
     }
     cli_catch_stop_signals();
