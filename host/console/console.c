@@ -15,6 +15,12 @@
  * again (PROTO_CMD_RESULTS) every RESULTS_RETRY_SYNCS, RESULTS_TRIES times. */
 #define RESULTS_RETRY_SYNCS 100U
 #define RESULTS_TRIES 5U
+/* A START refused because the crosshead still moves (refused_moving: the
+ * controller wants ten still samples, which a plant that has just joined
+ * has not sent yet) is sent again every START_MOVING_RETRY_SYNCS, that many
+ * times, before the refusal ends the run. */
+#define START_MOVING_RETRY_SYNCS 50U
+#define START_MOVING_TRIES 20U
 #define BOOT_TIMEOUT_SYNCS 2000U
 #define PLANT_WAIT_SYNCS 2000U
 
@@ -231,6 +237,13 @@ static void on_refusal(console_t *c, const proto_emcy_t *m)
     c->last_refusal = *m;
     if (c->phase != CONSOLE_START || !c->start_sent || m->value != PROTO_CMD_START)
         return;
+    if (proto_emcy_refusal(m->code) == PROTO_REFUSED_MOVING && c->start_moving_retries < START_MOVING_TRIES) {
+        c->start_moving_retries++;
+        c->start_sent = false; /* again once it may have come to rest */
+        c->start_not_before = c->syncs + START_MOVING_RETRY_SYNCS;
+        c->phase_since = c->syncs;
+        return;
+    }
     char msg[240];
     snprintf(msg, sizeof msg, "the controller refused START: %s (EMCY 0x%04X %s, in state %s)",
              proto_refusal_text(proto_emcy_refusal(m->code)), m->code, proto_emcy_name(m->code),
@@ -368,7 +381,8 @@ void console_poll(console_t *c)
         }
         break;
     case CONSOLE_START:
-        if (!c->start_sent && c->have_status && (c->status.flags & PROTO_FLAG_PEER_OK)) {
+        if (!c->start_sent && c->have_status && (c->status.flags & PROTO_FLAG_PEER_OK) &&
+            (int32_t)(c->syncs - c->start_not_before) >= 0) {
             send_cmd(c, PROTO_CMD_START, 0);
             c->start_sent = true;
             c->phase_since = c->syncs;

@@ -4,7 +4,9 @@
  * controller's heartbeat, download every controller parameter by expedited SDO
  * (a refusal stops the run with the abort code), send START once STATUS says
  * the controller sees the plant (PEER_OK; a refused START stops the run with
- * the reason the controller's EMCY gives), follow STATUS,
+ * the reason the controller's EMCY gives, but for refused_moving: a plant
+ * that has just joined has not yet sent the ten still samples the controller
+ * wants, so START goes again every 50 ms for up to 1 s), follow STATUS,
  * turn telemetry pairs into samples, collect the RESULT set and the EMCYs, and
  * count what it lost (telemetry sequence gaps, malformed frames). It never
  * blocks: console_process() drains the port and returns, so the same node runs
@@ -70,6 +72,8 @@ typedef struct {
     bool sdo_pending;
     uint32_t sdo_sent_at;     /* syncs when the pending request last went out */
     bool start_sent;
+    uint32_t start_not_before;    /* syncs: START waits for this after a refused_moving */
+    uint32_t start_moving_retries; /* STARTs sent again after refused_moving */
     /* controller state as last reported */
     proto_status_t status;
     bool have_status;

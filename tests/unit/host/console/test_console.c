@@ -154,6 +154,50 @@ static int drain_heartbeats(uint8_t *last_state, int *others)
 
 /* The console's heartbeat: boot-up first, then every period's SYNC; muted,
  * nothing leaves it, yet it still hears the controller. */
+/* A plant that has just joined: START refused as moving (too few still
+ * samples yet) is sent again 50 syncs later, and the test starts. */
+static void test_a_start_refused_as_moving_is_sent_again(void **state)
+{
+    (void)state;
+    send_emcy(PROTO_EMCY_REFUSED(PROTO_REFUSED_MOVING), PROTO_STATE_IDLE, PROTO_CMD_START);
+    send_status(PROTO_STATE_IDLE, PROTO_FLAG_PEER_OK);
+    console_process(&con);
+    controller_answers();
+    assert_int_equal(con.phase, CONSOLE_START);
+    assert_int_equal(starts_seen, 1); /* not yet again */
+    for (int i = 0; i < 49; i++)
+        send_sync();
+    console_process(&con);
+    controller_answers();
+    assert_int_equal(starts_seen, 1);
+    send_sync();
+    console_process(&con);
+    controller_answers();
+    assert_int_equal(starts_seen, 2);
+    send_status(PROTO_STATE_TARE, PROTO_FLAG_PEER_OK);
+    console_process(&con);
+    assert_int_equal(con.phase, CONSOLE_RUNNING);
+    assert_int_equal(con.stats.refusals, 1);
+}
+
+/* A crosshead that goes on moving: after 20 tries the refusal ends the run. */
+static void test_a_start_refused_as_moving_for_long_fails(void **state)
+{
+    (void)state;
+    for (int tries = 0; tries <= 20; tries++) {
+        send_emcy(PROTO_EMCY_REFUSED(PROTO_REFUSED_MOVING), PROTO_STATE_IDLE, PROTO_CMD_START);
+        console_process(&con);
+        for (int i = 0; i < 50; i++)
+            send_sync();
+        send_status(PROTO_STATE_IDLE, PROTO_FLAG_PEER_OK);
+        console_process(&con);
+        controller_answers();
+    }
+    assert_int_equal(starts_seen, 21);
+    assert_int_equal(con.phase, CONSOLE_FAILED);
+    assert_non_null(strstr(con.error, "refused START: the crosshead is still moving"));
+}
+
 static void test_heartbeat_and_mute(void **state)
 {
     (void)state;
@@ -344,6 +388,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_a_refused_start_fails_with_its_reason, setup),
         cmocka_unit_test_setup(test_a_refusal_of_another_command_is_not_the_consoles, setup),
+        cmocka_unit_test_setup(test_a_start_refused_as_moving_is_sent_again, setup),
+        cmocka_unit_test_setup(test_a_start_refused_as_moving_for_long_fails, setup),
         cmocka_unit_test(test_heartbeat_and_mute),
         cmocka_unit_test_setup(test_controller_reset_ends_the_test, setup),
         cmocka_unit_test(test_sdo_sent_again_on_a_lossy_bus),
