@@ -616,6 +616,7 @@ void op_command(op_t *op, const char *text)
     if (n == 0)
         return;
     const char *cmd = words[0];
+    op->show_help = false;
     if (n > 3) {
         op_log(op, "%s: too many words (help lists the commands)", cmd);
         return;
@@ -658,8 +659,8 @@ void op_command(op_t *op, const char *text)
     } else if (strcmp(cmd, "load") == 0) {
         cmd_load(op, words, n);
     } else if (strcmp(cmd, "help") == 0) {
-        op_log(op, "start stop return tare jog up|down [V] | jog stop, speed V, clear, get KEY, set KEY VALUE, "
-                   "load FILE, quit (keys: Up/Down jog, Space stop)");
+        op->show_help = true; /* the screen shows op_help_text until the next command */
+        op_log(op, "help: the commands are shown in place of the chart until the next command");
     } else if (strcmp(cmd, "quit") == 0 || strcmp(cmd, "exit") == 0) {
         if (!no_arguments(op, n, cmd))
             return;

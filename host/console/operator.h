@@ -107,6 +107,7 @@ typedef struct {
     int64_t sdo_sent_ms, sdo_first_ms;
 
     double jog_speed_mm_per_min;
+    bool show_help; /* `help`: the screen lists the commands until the next one */
     bool quit;
     char log[OP_LOG_LINES][OP_LOG_WIDTH];
     uint32_t log_n;         /* lines ever logged */
@@ -130,7 +131,7 @@ void op_process(op_t *op, int64_t now_ms);
 void op_command(op_t *op, const char *line);
 /* The newest log line ("" when none), and line i back from it (0 = newest). */
 const char *op_log_line(const op_t *op, uint32_t back);
-/* The commands, one per line, for `help` and the docs. */
+/* The commands, one per line, that `help` shows. */
 extern const char op_help_text[];
 /* A parameter's stored value in its user unit, as text ("5", "0.1"). */
 void op_user_value_text(param_id_t id, int32_t stored, char *buf, size_t n);

@@ -123,7 +123,16 @@ int screen_render(const op_t *op, const screen_view_t *view, char *out, size_t n
     put(&t, "method    %s   speed %g mm/min   jog speed %g mm/min\n",
         op->settings.method_file[0] ? op->settings.method_file : "(defaults and --set)",
         settings_fw_user(&op->settings, PARAM_SPEED_UM_PER_MIN), op->jog_speed_mm_per_min);
-    chart(&t, op);
+    if (op->show_help) {
+        put(&t, "commands (a line, then Enter):\n");
+        for (const char *p = op_help_text; *p;) {
+            size_t len = strcspn(p, "\n");
+            put(&t, "  %.*s\n", (int)len, p);
+            p += len + (p[len] == '\n');
+        }
+    } else {
+        chart(&t, op);
+    }
     int width = (view->cols > 0 ? view->cols : 80) - 1;
     for (int i = OP_LOG_LINES - 3; i >= 0; i--)
         put(&t, "%.*s\n", width, op_log_line(op, (uint32_t)i));

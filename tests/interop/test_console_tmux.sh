@@ -8,7 +8,9 @@
 # shows live values that are curve.csv's row of the time it shows; gets the
 # controller's SDO abort for a test key written mid-pull; and stops the test
 # mid-pull with Space. The crosshead is then at rest (the plant's truth at
-# its exit), and the test's files are whole and say it was stopped.
+# its exit), and the test's files are whole and say it was stopped. A
+# malformed method file is refused by its line; a good one is loaded and
+# downloaded at the start.
 # Takes about 20 s. Skips (77) without tmux or a network namespace, and under
 # make SAN=1 (paced on the wall clock).
 set -u
@@ -92,6 +94,17 @@ p2=$(field position mm)
 echo "  after jogging back down: $p2 mm"
 check "the jog down moved it down" awk -v a="$p1" -v b="$p2" 'BEGIN { exit !(a - b >= 0.1) }'
 
+# A method: a malformed file is refused by its line and changes nothing; a
+# good one (tensile method save) is the next start's.
+printf 'speed_mm_per_min = 6\nsped_mm_per_min = 3\n' > "$tmp/bad.method"
+"$T" method save "$tmp/lab.method" --set speed_mm_per_min=6 > /dev/null
+tm send-keys -t console "load $tmp/bad.method" Enter
+check "load of a malformed method: its line named, the method unchanged" \
+    wait_for 3 "load: .*bad.method:2: unknown key 'sped_mm_per_min'"
+check "  still the defaults' 5 mm/min" wait_for 3 "^method    \(defaults and --set\)   speed 5 mm/min"
+tm send-keys -t console "load $tmp/lab.method" Enter
+check "load of a good method: the next start's, 6 mm/min" wait_for 3 "^method    .*lab.method   speed 6 mm/min"
+
 # Tare at rest (ten still samples; a coasting crosshead would be refused).
 sleep 0.5
 tm send-keys -t console "tare" Enter
@@ -141,6 +154,9 @@ check "the live values are curve.csv's row at t $t_live s" same_row
 check "the curve pulls, then holds: stopped before the break" \
     sh -c "grep -q ',pull$' '$d/curve.csv' && tail -1 '$d/curve.csv' | grep -q ',hold$' && ! grep -q ',broken$' '$d/curve.csv'"
 check "report.txt says the operator stopped it" grep -q "stopped by the operator" "$d/report.txt"
+check "report.txt names the loaded method" grep -q "lab.method" "$d/report.txt"
+check "the loaded method's 6 mm/min (6000 um/min) downloaded to object 0x2001" \
+    grep -q " 601#2301200070170000$" "$d/can.log"
 check "the method was downloaded before START (can.log: SDO downloads, then HOST_CMD START)" \
     sh -c "grep -n ' 601#23' '$d/can.log' | head -1 | cut -d: -f1 > '$tmp/first_sdo'; \
            grep -n ' 201#01' '$d/can.log' | head -1 | cut -d: -f1 > '$tmp/start'; \

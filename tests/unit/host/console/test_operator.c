@@ -547,6 +547,22 @@ static void test_keys_become_commands(void **state)
     assert_int_equal(in.len, 0);
 }
 
+static void test_help_lists_the_commands_until_the_next_one(void **state)
+{
+    (void)state;
+    char text[8192];
+    screen_view_t view = { "udp", "out", "", 100 };
+    op_command(&op, "help");
+    assert_int_equal(sent_count(), 0);
+    screen_render(&op, &view, text, sizeof text);
+    assert_non_null(strstr(text, "  set KEY VALUE      write one by SDO"));
+    assert_null(strstr(text, "extension  0.0100 mm")); /* the chart's place */
+    op_command(&op, "speed 20");
+    screen_render(&op, &view, text, sizeof text);
+    assert_null(strstr(text, "set KEY VALUE      write one by SDO"));
+    assert_non_null(strstr(text, "extension  0.0100 mm"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -561,6 +577,7 @@ int main(void)
         cmocka_unit_test_setup(test_load_failure_keeps_the_method, setup),
         cmocka_unit_test_setup(test_heartbeat_boot_up_then_every_period, setup),
         cmocka_unit_test_setup(test_keys_become_commands, setup),
+        cmocka_unit_test_setup(test_help_lists_the_commands_until_the_next_one, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
