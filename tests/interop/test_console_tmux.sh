@@ -72,10 +72,12 @@ check "a bad value is refused before anything is sent" wait_for 3 "set: .*speed_
 tm send-keys -t console "warp 9" Enter
 check "an unknown command says so" wait_for 3 "unknown command 'warp'"
 
-# Jog: up at 30 mm/min for about half a second (Up key), stop (Space), back down.
+# Jog: up at 12 mm/min for half a second or more (Up key), stop (Space),
+# back down. Slow, so that a loaded machine's delays (a longer jog) stay far
+# from the elastic specimen's break (0.9 mm of stretch).
 p0=$(field position mm)
-tm send-keys -t console "speed 30" Enter
-wait_for 3 "speed: jog at 30 mm/min" >/dev/null
+tm send-keys -t console "speed 12" Enter
+wait_for 3 "speed: jog at 12 mm/min" >/dev/null
 tm send-keys -t console Up
 check "Up jogs: state jog" wait_for 5 "state jog"
 sleep 0.5
@@ -84,7 +86,7 @@ check "Space stops the jog: idle" wait_for 5 "state idle "
 sleep 0.3
 p1=$(field position mm)
 echo "  position before the jog $p0 mm, after $p1 mm"
-check "the jog moved the crosshead up (0.1 mm or more)" awk -v a="$p0" -v b="$p1" 'BEGIN { exit !(b - a >= 0.1) }'
+check "the jog moved the crosshead up (0.05 mm or more)" awk -v a="$p0" -v b="$p1" 'BEGIN { exit !(b - a >= 0.05) }'
 tm send-keys -t console Down
 check "Down jogs back" wait_for 5 "state jog"
 sleep 0.5
@@ -92,7 +94,7 @@ tm send-keys -t console Space
 wait_for 5 "state idle " >/dev/null
 p2=$(field position mm)
 echo "  after jogging back down: $p2 mm"
-check "the jog down moved it down" awk -v a="$p1" -v b="$p2" 'BEGIN { exit !(a - b >= 0.1) }'
+check "the jog down moved it down (0.05 mm or more)" awk -v a="$p1" -v b="$p2" 'BEGIN { exit !(a - b >= 0.05) }'
 
 # A method: a malformed file is refused by its line and changes nothing; a
 # good one (tensile method save) is the next start's.
