@@ -142,6 +142,11 @@ int main(int argc, char **argv)
         if (!console_finished(&run.console))
             return broken(plan.text, "the test did not end within 60 s of machine time");
         run_settle(&run, NULL);
+        /* a completed test ends in the tick IDLE is reported: its drive
+         * command (0, off) reaches the drive at the next SYNC, or, lost on a
+         * lossy bus, at one of the next (IDLE sends it every tick) */
+        for (int k = 0; done && k < 50; k++)
+            (void)run_tick(&run);
         const plant_truth_t *t = plant_truth(&run.plant);
         if (t->velocity_m_per_s != 0.0 || t->drive_enabled)
             return broken(plan.text, "the crosshead is not at rest with the drive off after the test");
