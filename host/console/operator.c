@@ -101,6 +101,19 @@ double op_strain_pct(const op_t *op, double extension_mm)
     return 100.0 * extension_mm / settings_fw_user(&op->settings, PARAM_GAUGE_LENGTH_UM);
 }
 
+/* The session's pending SDO request (sdo_kind, sdo_param, sdo_value), sent
+ * now: first, or again after SDO_RETRY_MS. */
+static void send_sdo(op_t *op)
+{
+    struct can_frame f;
+    bool get = op->sdo_kind == OP_SDO_GET;
+    proto_sdo_t m = { get ? PROTO_SDO_CCS_UPLOAD : PROTO_SDO_CCS_DOWNLOAD, param_table[op->sdo_param].od_index, 0,
+                      get ? 0U : (uint32_t)op->sdo_value };
+    proto_encode_sdo(&f, PROTO_ID_SDO_RX(PROTO_NODE_CONTROLLER), &m);
+    send_frame(op, &f);
+    op->sdo_sent_ms = op->now_ms;
+}
+
 /* ---- set-up --------------------------------------------------------------------- */
 void op_init(op_t *op, can_port_t *port, const settings_t *s, const op_hooks_t *hooks)
 {
@@ -340,12 +353,7 @@ void op_process(op_t *op, int64_t now_ms)
                    op->sdo_kind == OP_SDO_GET ? "get" : "set", d->key, SDO_TIMEOUT_MS * 1e-3);
             op->sdo_kind = OP_SDO_NONE;
         } else if (now_ms - op->sdo_sent_ms >= SDO_RETRY_MS) {
-            struct can_frame r;
-            proto_sdo_t m = { op->sdo_kind == OP_SDO_GET ? PROTO_SDO_CCS_UPLOAD : PROTO_SDO_CCS_DOWNLOAD, d->od_index,
-                              0, op->sdo_kind == OP_SDO_GET ? 0U : (uint32_t)op->sdo_value };
-            proto_encode_sdo(&r, PROTO_ID_SDO_RX(PROTO_NODE_CONTROLLER), &m);
-            send_frame(op, &r);
-            op->sdo_sent_ms = now_ms;
+            send_sdo(op);
         }
     }
     if (!op->recording)
@@ -498,12 +506,7 @@ static void send_sdo_request(op_t *op, op_sdo_kind_t kind, param_id_t id, int32_
     op->sdo_param = id;
     op->sdo_value = value;
     op->sdo_first_ms = op->now_ms;
-    op->sdo_sent_ms = op->now_ms;
-    struct can_frame f;
-    proto_sdo_t m = { kind == OP_SDO_GET ? PROTO_SDO_CCS_UPLOAD : PROTO_SDO_CCS_DOWNLOAD, param_table[id].od_index, 0,
-                      kind == OP_SDO_GET ? 0U : (uint32_t)value };
-    proto_encode_sdo(&f, PROTO_ID_SDO_RX(PROTO_NODE_CONTROLLER), &m);
-    send_frame(op, &f);
+    send_sdo(op);
 }
 
 /* The controller's parameter key names, or why not (logged); PARAM_COUNT. */

@@ -117,6 +117,7 @@ tm send-keys -t console "start" Enter
 check "start: the parameters downloaded, then the pull" wait_for 10 "state pull"
 check "2 s into the pull" wait_for 10 "recording into .* t [2-9]\.[0-9]{3} s"
 screen > "$tmp/live.txt"
+echo "  the screen, live:"; sed -e 's/[[:space:]]*$//' -e '/^$/d' -e 's/^/  | /' "$tmp/live.txt"
 t_live=$(sed -n 's/.* t \([0-9.]*\) s.*/\1/p' "$tmp/live.txt" | head -1)
 f_live=$(sed -n 's/^force *\([-0-9.]*\) N.*/\1/p' "$tmp/live.txt" | head -1)
 x_live=$(sed -n 's/^position *\([-0-9.]*\) mm.*/\1/p' "$tmp/live.txt" | head -1)
