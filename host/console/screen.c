@@ -133,9 +133,15 @@ int screen_render(const op_t *op, const screen_view_t *view, char *out, size_t n
     } else {
         chart(&t, op);
     }
-    int width = (view->cols > 0 ? view->cols : 80) - 1;
-    for (int i = OP_LOG_LINES - 3; i >= 0; i--)
-        put(&t, "%.*s\n", width, op_log_line(op, (uint32_t)i));
+    /* the newest four log lines, each on two rows at most (a method file's
+     * error with its path is long) */
+    int width = (view->cols > 20 ? view->cols : 80) - 1;
+    for (int i = OP_LOG_LINES - 3; i >= 0; i--) {
+        const char *line = op_log_line(op, (uint32_t)i);
+        put(&t, "%.*s\n", width, line);
+        if ((int)strlen(line) > width)
+            put(&t, "  %.*s\n", width - 2, line + width);
+    }
     int prompt = t.lines;
     put(&t, "> %s\n", view->input);
     put(&t, "Up/Down jog  Space stop (empty line)  Enter: a command  help  quit  Ctrl-C: stop and quit\n");
