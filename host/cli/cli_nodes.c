@@ -616,12 +616,28 @@ int cli_plant(int argc, char **argv)
     plant_node_init(&node, &pp.port, &plant, &node_cfg);
     cli_catch_stop_signals();
 
-    int64_t last_sync_ns = 0;
+    /* The machine does not stop when its controller does (killed, reset, off
+     * the bus): once SYNCs have been missing for PLANT_SILENCE_NS, the plant
+     * steps on its own, a tick per period of wall time since the last SYNC,
+     * so the drive's watchdog stops the crosshead as a real one would. (Not
+     * --stepped: there time is the firmware's alone.) */
+    const int64_t silence_ns = 20 * period_ns;
+    int64_t last_sync_ns = 0, next_own_step_ns = 0;
     while (!cli_stop_signal()) {
-        can_wait(link.port, 100000U);
-        if (plant_node_process(&node) > 0)
+        bool silent = !stepped && last_sync_ns != 0 && paced_now_ns() - last_sync_ns > silence_ns;
+        can_wait(link.port, silent ? (uint32_t)(period_ns / 1000) : 100000U);
+        if (plant_node_process(&node) > 0) {
             last_sync_ns = paced_now_ns();
-        if (last_sync_ns != 0 && paced_now_ns() - last_sync_ns > (int64_t)(idle_exit_s * 1e9))
+            next_own_step_ns = 0;
+        }
+        int64_t now = paced_now_ns();
+        if (!stepped && last_sync_ns != 0 && now - last_sync_ns > silence_ns) {
+            if (next_own_step_ns == 0)
+                next_own_step_ns = last_sync_ns + period_ns;
+            for (; next_own_step_ns <= now; next_own_step_ns += period_ns)
+                plant_node_advance(&node);
+        }
+        if (last_sync_ns != 0 && now - last_sync_ns > (int64_t)(idle_exit_s * 1e9))
             break;
     }
     if (realtime)
@@ -633,6 +649,8 @@ int cli_plant(int argc, char **argv)
            ns->sensor_tx, who, ns->drive_cmds, who, ns->malformed);
     printf("%s: sync_counter_gaps %u\n%s: drive_seq_gaps %u\n%s: tx_errors %u\n", who, ns->sync_counter_gaps,
            who, ns->drive_seq_gaps, who, ns->tx_errors);
+    printf("%s: ticks_without_sync %u (the machine stepping on its own: its controller silent)\n", who,
+           ns->ticks_without_sync);
     /* The ground truth at the end: where the crosshead stands, whether it moves. */
     const plant_truth_t *truth = plant_truth(&plant);
     printf("%s: crosshead_position %.6f mm\n%s: crosshead_velocity %.6f mm/s\n%s: drive_enabled %d\n", who,
