@@ -11,6 +11,10 @@
  * sent again every SDO_RETRY_SYNCS within the timeout. */
 #define SDO_RETRY_SYNCS 25U
 #define START_TIMEOUT_SYNCS 100U
+/* START refused because the crosshead is not at rest yet: again after 20 ms,
+ * ten times at most (the controller wants 10 ms of still samples). */
+#define START_MOVING_WAIT_SYNCS 20U
+#define START_MOVING_TRIES 10U
 /* Back in IDLE with a result frame missing (lost on the bus): ask for the set
  * again (PROTO_CMD_RESULTS) every RESULTS_RETRY_SYNCS, RESULTS_TRIES times. */
 #define RESULTS_RETRY_SYNCS 100U
@@ -231,6 +235,14 @@ static void on_refusal(console_t *c, const proto_emcy_t *m)
     c->last_refusal = *m;
     if (c->phase != CONSOLE_START || !c->start_sent || m->value != PROTO_CMD_START)
         return;
+    /* Moving: a plant that has just come (or a crosshead that coasts) has too
+     * few still samples yet; START again a little later, a few times. */
+    if (proto_emcy_refusal(m->code) == PROTO_REFUSED_MOVING && c->start_retries < START_MOVING_TRIES) {
+        c->start_retries++;
+        c->start_sent = false;
+        c->start_not_before = c->syncs + START_MOVING_WAIT_SYNCS;
+        return;
+    }
     char msg[240];
     snprintf(msg, sizeof msg, "the controller refused START: %s (EMCY 0x%04X %s, in state %s)",
              proto_refusal_text(proto_emcy_refusal(m->code)), m->code, proto_emcy_name(m->code),
@@ -351,7 +363,8 @@ void console_process(console_t *c)
         }
         break;
     case CONSOLE_START:
-        if (!c->start_sent && c->have_status && (c->status.flags & PROTO_FLAG_PEER_OK)) {
+        if (!c->start_sent && c->have_status && (c->status.flags & PROTO_FLAG_PEER_OK) &&
+            (int32_t)(c->syncs - c->start_not_before) >= 0) {
             send_cmd(c, PROTO_CMD_START, 0);
             c->start_sent = true;
             c->phase_since = c->syncs;

@@ -70,6 +70,8 @@ typedef struct {
     bool sdo_pending;
     uint32_t sdo_sent_at;     /* syncs when the pending request last went out */
     bool start_sent;
+    uint32_t start_retries;   /* STARTs sent again after refused_moving */
+    uint32_t start_not_before; /* syncs: the next START not before this */
     /* controller state as last reported */
     proto_status_t status;
     bool have_status;

@@ -339,6 +339,32 @@ static void test_results_that_never_come_fail(void **state)
     assert_non_null(strstr(con.error, "result set stayed incomplete"));
 }
 
+
+/* START refused because the crosshead is not at rest yet (a plant that has
+ * just come): the console sends START again 20 SYNCs later, and the test
+ * starts; any other refusal still ends the run. */
+static void test_start_again_when_moving(void **state)
+{
+    (void)state;
+    send_emcy(PROTO_EMCY_REFUSED(PROTO_REFUSED_MOVING), PROTO_STATE_IDLE, PROTO_CMD_START);
+    console_process(&con);
+    assert_int_equal(con.phase, CONSOLE_START);
+    for (int i = 0; i < 19; i++) {
+        send_sync();
+        send_status(PROTO_STATE_IDLE, PROTO_FLAG_PEER_OK);
+        console_process(&con);
+        controller_answers();
+    }
+    assert_int_equal(starts_seen, 1);
+    send_sync();
+    console_process(&con);
+    controller_answers();
+    assert_int_equal(starts_seen, 2);
+    send_status(PROTO_STATE_TARE, PROTO_FLAG_PEER_OK);
+    console_process(&con);
+    assert_int_equal(con.phase, CONSOLE_RUNNING);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -348,6 +374,7 @@ int main(void)
         cmocka_unit_test_setup(test_controller_reset_ends_the_test, setup),
         cmocka_unit_test(test_sdo_sent_again_on_a_lossy_bus),
         cmocka_unit_test_setup(test_a_lost_result_is_asked_for_again, setup),
+        cmocka_unit_test_setup(test_start_again_when_moving, setup),
         cmocka_unit_test_setup(test_results_that_never_come_fail, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
