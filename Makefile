@@ -164,3 +164,6 @@ clean:
 
 # The aarch64 cross build (make cross-aarch64), run under qemu by tests/cross/.
 include tools/cross.mk
+
+# The firmware on a Cortex-M3 board under qemu (make firmware-arm; docs/mcu.md).
+include tools/mcu.mk

@@ -1,0 +1,262 @@
+/* mps2_main.c - the controller board: the firmware on the mps2-an385's Cortex-M3.
+ *
+ * The same firmware/ as the host build, over the same HAL (hal/hal_sim.c),
+ * whose CAN port is the UART carrying SLCAN lines (mps2_port.c). Two modes
+ * (docs/mcu.md):
+ *   paced     from reset: SysTick at 1 kHz runs the ticks on qemu's clock;
+ *             lateness and missed ticks are measured as the host's firmware
+ *             node measures them;
+ *   lockstep  from the host's "#i" on: the host runs each tick ("#t") after
+ *             it has sent that tick's frames, and the board answers with its
+ *             frames and "#e" (the processor clocks the tick took, the state),
+ *             so that the emulated board computes exactly what the host build
+ *             does, whatever qemu's timing.
+ * The UART interrupt queues bytes; this loop turns them into lines: frames go
+ * to the port's queue for hal_sim_tick(), commands are answered here. */
+#include <stdbool.h>             /* bool */
+#include <stddef.h>              /* size_t */
+#include <stdint.h>              /* uint32_t */
+#include "firmware/controller.h" /* ctl_init, ctl_tick, ctl_view */
+#include "firmware/params.h"     /* param_set_default, param_table */
+#include "hal/hal_sim.h"         /* hal_sim_attach, hal_sim_tick, hal_sim_stats */
+#include "hal/slcan.h"           /* slcan_reader_t, slcan_decode */
+#include "mps2_board.h"          /* board_main, mps2_stack_* */
+#include "mps2_lateness.h"       /* mps2_lateness_t */
+#include "mps2_port.h"           /* mps2_port, mps2_port_push */
+#include "mps2_semihost.h"       /* semihost_write0, semihost_exit */
+#include "mps2_tick.h"           /* mps2_tick_* */
+#include "mps2_uart.h"           /* mps2_uart_* */
+
+/* The sensor timeout a paced board boots with: the host's separate firmware
+ * node's (cli_nodes.c), above a host's scheduling stalls; lockstep restores
+ * the table's default, as the lockstep host run has it. */
+#define PACED_SENSOR_TIMEOUT_MS 100
+
+typedef struct {
+    bool lockstep;
+    slcan_reader_t reader;
+    slcan_line_stats_t lines;
+    uint32_t ticks;
+    uint32_t missed_ticks;
+    mps2_lateness_t lateness;
+    uint32_t tick_clocks_max; /* the longest tick, processor clocks */
+} board_t;
+
+static board_t board;
+
+static void put(const char *text)
+{
+    size_t n = 0;
+    while (text[n])
+        n++;
+    mps2_uart_write(text, n);
+}
+
+/* Decimal digits of v into out (12 bytes), NUL-terminated. */
+static char *decimal(char *out, uint32_t v)
+{
+    char tmp[11];
+    int n = 0;
+    do {
+        tmp[n++] = (char)('0' + v % 10U);
+        v /= 10U;
+    } while (v);
+    int i = 0;
+    while (n)
+        out[i++] = tmp[--n];
+    out[i] = '\0';
+    return out;
+}
+
+static void hex(char *out, uint32_t v, int digits)
+{
+    static const char d[16] = "0123456789ABCDEF";
+    for (int i = digits - 1; i >= 0; i--, v >>= 4)
+        out[i] = d[v & 0xFU];
+}
+
+static void power_on(uint32_t sensor_timeout_ms)
+{
+    (void)param_set_default(PARAM_SENSOR_TIMEOUT_MS, (int32_t)sensor_timeout_ms);
+    mps2_port_clear();
+    hal_sim_attach(mps2_port());
+    ctl_init();
+}
+
+/* One tick of the firmware; the processor clocks it took. */
+static uint32_t run_tick(void)
+{
+    const uint32_t t0 = mps2_tick_counter();
+    hal_sim_tick();
+    ctl_tick();
+    const uint32_t clocks = mps2_tick_clocks(t0, mps2_tick_counter());
+    board.ticks++;
+    return clocks;
+}
+
+/* ---- the board's figures: "#v NAME VALUE" lines, or text for qemu's stderr ---- */
+typedef void (*emit_fn)(const char *name, uint32_t value);
+
+static void emit_line(const char *name, uint32_t value)
+{
+    char num[12];
+    put("#v ");
+    put(name);
+    put(" ");
+    put(decimal(num, value));
+    put("\r");
+}
+
+static void emit_text(const char *name, uint32_t value)
+{
+    char num[12];
+    semihost_write0("mcu: ");
+    semihost_write0(name);
+    semihost_write0(" ");
+    semihost_write0(decimal(num, value));
+    semihost_write0("\n");
+}
+
+static void figures(emit_fn emit)
+{
+    const hal_sim_stats_t *hs = hal_sim_stats();
+    const ctl_view_t *v = ctl_view();
+    emit("ticks", board.ticks);
+    emit("lockstep", board.lockstep);
+    emit("tick_lateness_p50_us", mps2_lateness_percentile_us(&board.lateness, 50));
+    emit("tick_lateness_p99_us", mps2_lateness_percentile_us(&board.lateness, 99));
+    emit("tick_lateness_max_us", board.lateness.max_us);
+    emit("missed_ticks", board.missed_ticks);
+    emit("tick_clocks_max", board.tick_clocks_max);
+    emit("slcan_frames", board.lines.frames);
+    emit("slcan_rejected", slcan_rejected(&board.lines, &board.reader.stats));
+    emit("slcan_bad_hex", board.lines.bad_hex);
+    emit("slcan_bad_length", board.lines.bad_length);
+    emit("slcan_bad_dlc", board.lines.bad_dlc);
+    emit("slcan_bad_id", board.lines.bad_id);
+    emit("slcan_overlong", board.reader.stats.overlong);
+    emit("slcan_commands", board.lines.commands);
+    emit("uart_rx_dropped", mps2_uart_stats()->rx_dropped);
+    emit("port_queue_overruns", mps2_port_stats()->queue_overruns);
+    emit("hal_fifo_overruns", hs->fifo_overruns);
+    emit("sensor_seq_gaps", hs->seq_gaps);
+    emit("stack_high_water_bytes", mps2_stack_high_water());
+    emit("stack_bytes", mps2_stack_size());
+    emit("state", v->state);
+    emit("fault_code", v->fault_code);
+}
+
+/* ---- commands ------------------------------------------------------------------ */
+static void end_of_tick(uint32_t clocks)
+{
+    char line[12] = "#e";
+    hex(line + 2, clocks > 0xFFFFFFU ? 0xFFFFFFU : clocks, 6);
+    hex(line + 8, ctl_view()->state, 2);
+    line[10] = '\r';
+    mps2_uart_write(line, 11);
+}
+
+static void board_command(const char *line, uint32_t len)
+{
+    if (line[0] == '#' && len == 2) {
+        switch (line[1]) {
+        case 'i': /* lockstep from here on */
+            board.lockstep = true;
+            mps2_tick_free();
+            power_on((uint32_t)param_table[PARAM_SENSOR_TIMEOUT_MS].def);
+            board.ticks = 0;
+            end_of_tick(0);
+            return;
+        case 't':
+            if (board.lockstep) {
+                uint32_t clocks = run_tick();
+                if (clocks > board.tick_clocks_max)
+                    board.tick_clocks_max = clocks;
+                end_of_tick(clocks);
+                return;
+            }
+            break;
+        case 's':
+            figures(emit_line);
+            put("#z\r");
+            return;
+        case 'q':
+            figures(emit_text);
+            semihost_exit(0);
+        default:
+            break;
+        }
+        put("\a");
+        return;
+    }
+    /* Lawicel's adapter commands: the bus is always open at its one bit
+     * rate, so opening, closing and rate settings are acknowledged and change
+     * nothing; the version and serial number queries get an answer. */
+    switch (line[0]) {
+    case 'O': case 'C': case 'L': case 'S': case 's': case 'Z': case 'M': case 'm': case 'W': case 'X': case 'Q':
+        put("\r");
+        return;
+    case 'V': put("V1013\r"); return;
+    case 'v': put("v1013\r"); return;
+    case 'N': put("NTNS1\r"); return;
+    case 'F': put("F00\r"); return;
+    default: put("\a"); return;
+    }
+}
+
+static void on_line(const char *line, uint32_t len)
+{
+    struct can_frame frame;
+    const slcan_status_t st = slcan_decode(line, len, &frame);
+    slcan_line_stats_add(&board.lines, st);
+    if (st == SLCAN_OK)
+        (void)mps2_port_push(&frame);
+    else if (st == SLCAN_COMMAND)
+        board_command(line, len);
+    else
+        put("\a"); /* Lawicel's "error" */
+}
+
+static void read_uart(void)
+{
+    uint8_t byte;
+    while (mps2_uart_read(&byte))
+        if (slcan_reader_push(&board.reader, byte))
+            on_line(board.reader.line, board.reader.len);
+}
+
+/* Sleep until an interrupt (a byte, a SysTick), unless one has come already:
+ * WFI wakes on a pending interrupt even with interrupts masked. */
+static void idle(void)
+{
+    __asm__ volatile("cpsid i" ::: "memory");
+    if (!mps2_uart_rx_waiting())
+        __asm__ volatile("wfi");
+    __asm__ volatile("cpsie i" ::: "memory");
+}
+
+void board_main(void)
+{
+    slcan_reader_init(&board.reader);
+    mps2_lateness_init(&board.lateness);
+    mps2_uart_init();
+    power_on(PACED_SENSOR_TIMEOUT_MS);
+    mps2_tick_paced();
+    for (;;) {
+        read_uart();
+        if (!board.lockstep) {
+            uint32_t late_clocks;
+            const uint32_t due = mps2_tick_take(&late_clocks);
+            if (due > 0) {
+                /* Whole periods late: those deadlines are skipped, never run in a burst. */
+                board.missed_ticks += due - 1U;
+                mps2_lateness_add(&board.lateness, (due - 1U) * 1000U + late_clocks / (MPS2_CLOCKS_PER_TICK / 1000U));
+                uint32_t clocks = run_tick();
+                if (clocks > board.tick_clocks_max)
+                    board.tick_clocks_max = clocks;
+                continue;
+            }
+        }
+        idle();
+    }
+}

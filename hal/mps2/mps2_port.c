@@ -1,0 +1,68 @@
+/* mps2_port.c - the board's CAN port over the UART (see mps2_port.h). */
+#include "mps2_port.h"
+#include "hal/slcan.h" /* slcan_encode */
+#include "mps2_uart.h" /* mps2_uart_write */
+
+typedef struct {
+    can_port_t port;
+    struct can_frame queue[MPS2_PORT_QUEUE_LEN];
+    uint32_t head, tail; /* free-running; count = tail - head */
+    mps2_port_stats_t stats;
+} mps2_port_t;
+
+static mps2_port_t board_port;
+
+static can_status_t port_send(can_port_t *port, const struct can_frame *frame)
+{
+    char line[SLCAN_FRAME_TEXT_MAX];
+    const size_t n = slcan_encode(frame, line);
+    if (n == 0) {
+        board_port.stats.tx_refused++;
+        port->stats.tx_rejected++;
+        return CAN_EINVAL;
+    }
+    mps2_uart_write(line, n);
+    port->stats.tx_frames++;
+    return CAN_OK;
+}
+
+static can_status_t port_recv(can_port_t *port, struct can_frame *frame)
+{
+    if (board_port.head == board_port.tail)
+        return CAN_EMPTY;
+    *frame = board_port.queue[board_port.head % MPS2_PORT_QUEUE_LEN];
+    board_port.head++;
+    port->stats.rx_frames++;
+    return CAN_OK;
+}
+
+static const can_port_ops_t port_ops = { .send = port_send, .recv = port_recv, .wait = 0 };
+
+can_port_t *mps2_port(void)
+{
+    board_port.port.ops = &port_ops;
+    board_port.port.name = "uart0-slcan";
+    return &board_port.port;
+}
+
+bool mps2_port_push(const struct can_frame *frame)
+{
+    if (board_port.tail - board_port.head >= MPS2_PORT_QUEUE_LEN) {
+        board_port.stats.queue_overruns++;
+        board_port.port.stats.rx_overruns++;
+        return false;
+    }
+    board_port.queue[board_port.tail % MPS2_PORT_QUEUE_LEN] = *frame;
+    board_port.tail++;
+    return true;
+}
+
+void mps2_port_clear(void)
+{
+    board_port.head = board_port.tail;
+}
+
+const mps2_port_stats_t *mps2_port_stats(void)
+{
+    return &board_port.stats;
+}
