@@ -23,7 +23,7 @@
 #include "mps2_board.h"          /* board_main, mps2_stack_* */
 #include "mps2_lateness.h"       /* mps2_lateness_t */
 #include "mps2_port.h"           /* mps2_port, mps2_port_push */
-#include "mps2_semihost.h"       /* semihost_write0, semihost_exit */
+#include "mps2_semihost.h"       /* semihost_exit */
 #include "mps2_tick.h"           /* mps2_tick_* */
 #include "mps2_uart.h"           /* mps2_uart_* */
 
@@ -83,21 +83,25 @@ static void power_on(uint32_t sensor_timeout_ms)
     ctl_init();
 }
 
-/* One tick of the firmware; the processor clocks it took. */
-static uint32_t run_tick(void)
+/* One tick of the firmware; the processor clocks it took, and of those the
+ * ones spent writing its frames as SLCAN text (*line_clocks: what a board
+ * with a CAN controller would not spend). */
+static uint32_t run_tick(uint32_t *line_clocks)
 {
+    const uint32_t line0 = mps2_port_stats()->tx_clocks;
     const uint32_t t0 = mps2_tick_counter();
     hal_sim_tick();
     ctl_tick();
     const uint32_t clocks = mps2_tick_clocks(t0, mps2_tick_counter());
+    *line_clocks = mps2_port_stats()->tx_clocks - line0;
     board.ticks++;
+    if (clocks > board.tick_clocks_max)
+        board.tick_clocks_max = clocks;
     return clocks;
 }
 
-/* ---- the board's figures: "#v NAME VALUE" lines, or text for qemu's stderr ---- */
-typedef void (*emit_fn)(const char *name, uint32_t value);
-
-static void emit_line(const char *name, uint32_t value)
+/* ---- the board's figures: "#v NAME VALUE" lines ------------------------------ */
+static void emit(const char *name, uint32_t value)
 {
     char num[12];
     put("#v ");
@@ -107,17 +111,7 @@ static void emit_line(const char *name, uint32_t value)
     put("\r");
 }
 
-static void emit_text(const char *name, uint32_t value)
-{
-    char num[12];
-    semihost_write0("mcu: ");
-    semihost_write0(name);
-    semihost_write0(" ");
-    semihost_write0(decimal(num, value));
-    semihost_write0("\n");
-}
-
-static void figures(emit_fn emit)
+static void figures(void)
 {
     const hal_sim_stats_t *hs = hal_sim_stats();
     const ctl_view_t *v = ctl_view();
@@ -147,41 +141,43 @@ static void figures(emit_fn emit)
 }
 
 /* ---- commands ------------------------------------------------------------------ */
-static void end_of_tick(uint32_t clocks)
+/* "#e" CCCCCC LLLLLL SS: the tick's clocks, those spent on SLCAN lines, the state. */
+static void end_of_tick(uint32_t clocks, uint32_t line_clocks)
 {
-    char line[12] = "#e";
+    char line[18] = "#e";
     hex(line + 2, clocks > 0xFFFFFFU ? 0xFFFFFFU : clocks, 6);
-    hex(line + 8, ctl_view()->state, 2);
-    line[10] = '\r';
-    mps2_uart_write(line, 11);
+    hex(line + 8, line_clocks > 0xFFFFFFU ? 0xFFFFFFU : line_clocks, 6);
+    hex(line + 14, ctl_view()->state, 2);
+    line[16] = '\r';
+    mps2_uart_write(line, 17);
 }
 
 static void board_command(const char *line, uint32_t len)
 {
     if (line[0] == '#' && len == 2) {
         switch (line[1]) {
-        case 'i': /* lockstep from here on */
+        case 'i': /* lockstep from here on: "#b", then what power-on sends, then "#e" */
             board.lockstep = true;
             mps2_tick_free();
+            put("#b\r"); /* what came before was the paced board's */
             power_on((uint32_t)param_table[PARAM_SENSOR_TIMEOUT_MS].def);
             board.ticks = 0;
-            end_of_tick(0);
+            board.tick_clocks_max = 0;
+            end_of_tick(0, 0);
             return;
         case 't':
             if (board.lockstep) {
-                uint32_t clocks = run_tick();
-                if (clocks > board.tick_clocks_max)
-                    board.tick_clocks_max = clocks;
-                end_of_tick(clocks);
+                uint32_t line_clocks;
+                uint32_t clocks = run_tick(&line_clocks);
+                end_of_tick(clocks, line_clocks);
                 return;
             }
             break;
         case 's':
-            figures(emit_line);
+            figures();
             put("#z\r");
             return;
-        case 'q':
-            figures(emit_text);
+        case 'q': /* the end of the emulation, status 0 */
             semihost_exit(0);
         default:
             break;
@@ -251,9 +247,8 @@ void board_main(void)
                 /* Whole periods late: those deadlines are skipped, never run in a burst. */
                 board.missed_ticks += due - 1U;
                 mps2_lateness_add(&board.lateness, (due - 1U) * 1000U + late_clocks / (MPS2_CLOCKS_PER_TICK / 1000U));
-                uint32_t clocks = run_tick();
-                if (clocks > board.tick_clocks_max)
-                    board.tick_clocks_max = clocks;
+                uint32_t line_clocks;
+                (void)run_tick(&line_clocks);
                 continue;
             }
         }

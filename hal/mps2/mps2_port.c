@@ -1,6 +1,7 @@
 /* mps2_port.c - the board's CAN port over the UART (see mps2_port.h). */
 #include "mps2_port.h"
 #include "hal/slcan.h" /* slcan_encode */
+#include "mps2_tick.h" /* mps2_tick_counter, mps2_tick_clocks */
 #include "mps2_uart.h" /* mps2_uart_write */
 
 typedef struct {
@@ -14,6 +15,7 @@ static mps2_port_t board_port;
 
 static can_status_t port_send(can_port_t *port, const struct can_frame *frame)
 {
+    const uint32_t t0 = mps2_tick_counter();
     char line[SLCAN_FRAME_TEXT_MAX];
     const size_t n = slcan_encode(frame, line);
     if (n == 0) {
@@ -23,6 +25,7 @@ static can_status_t port_send(can_port_t *port, const struct can_frame *frame)
     }
     mps2_uart_write(line, n);
     port->stats.tx_frames++;
+    board_port.stats.tx_clocks += mps2_tick_clocks(t0, mps2_tick_counter());
     return CAN_OK;
 }
 

@@ -19,6 +19,8 @@
 typedef struct {
     uint32_t queue_overruns; /* frames lost: the queue was full */
     uint32_t tx_refused;     /* frames with no SLCAN form */
+    uint32_t tx_clocks;      /* processor clocks spent writing lines (lockstep: a
+                                free-running count, wraps at 2^32) */
 } mps2_port_stats_t;
 
 can_port_t *mps2_port(void);

@@ -17,12 +17,13 @@
 #include "host/console/run_output.h"        /* run_output_* */
 #include "host/specimen/specimen_dem.h"     /* specimen_dem_set_output */
 #include "host/specimen/specimen_factory.h" /* specimen_default_name */
+#include "proto/proto_text.h"               /* proto_state_name */
 
 static void usage(FILE *out)
 {
     fprintf(out,
             "usage: tensile run [--out DIR] [--seed N] [--specimen NAME] [--set KEY=VALUE]...\n"
-            "                   [--max-time S] [--vtk S] [--no-plot] [--quiet]\n\n"
+            "                   [--max-time S] [--vtk S] [--no-plot] [--quiet] [--controller C]\n\n"
             "Runs controller, plant and console in lockstep on the in-process CAN bus until\n"
             "the specimen breaks and the crosshead is back, and writes into DIR (default out):\n"
             "  curve.csv    one row per telemetry sample: time, position, extension, force,\n"
@@ -39,7 +40,11 @@ static void usage(FILE *out)
             "                   elongation_mm,force_n or \"Extension (mm)\",\"Force (N)\")\n"
             "  --set KEY=VALUE  any key of `tensile params`, in the unit the key names\n"
             "  --seed N         noise and packing seed (default 1); same seed, same files\n"
-            "  --max-time S     give up after S seconds of machine time (default 3600)\n\n"
+            "  --max-time S     give up after S seconds of machine time (default 3600)\n"
+            "  --controller C   firmware (the default: the controller built for this host),\n"
+            "                   qemu (the same firmware built for a Cortex-M3 board, make\n"
+            "                   firmware-arm, under qemu-system-arm in lockstep: the same\n"
+            "                   files; docs/mcu.md) or qemu:ELF (that board image)\n\n"
             "exit status: 0 completed, 1 fault or no break, 2 bad usage or input (nothing\n"
             "written), 3 an output file could not be written, 128 + N stopped by signal N\n"
             "(SIGINT, SIGTERM, SIGHUP: the crosshead stopped, the files whole and marked\n"
@@ -97,6 +102,38 @@ static void dem_speed(const specimen_t *specimen, double machine_s, double wall_
     printf("DEM computed on the %s path, %s: %.2f s of wall time for %.2f s of machine time "
            "(real-time factor %.2f; the DEM alone %.2f)\n",
            st.simd, threads, wall_s, machine_s, machine_s / wall_s, st.realtime_factor);
+}
+
+/* The emulated board's figures after a run on it: what its ticks cost (from
+ * the instruction count), its stack, its SLCAN counters. On stdout, one
+ * `mcu: NAME VALUE [UNIT]` line each, as the nodes print theirs. */
+static void board_report(board_qemu_t *b, bool quiet, double machine_s, double wall_s)
+{
+    if (board_qemu_read_figures(b) != 0 || quiet)
+        return;
+    const double per_clock = BOARD_QEMU_INSN_PER_CLOCK;
+    printf("mcu: board qemu mps2-an385 (Cortex-M3), lockstep, -icount shift=0\n");
+    printf("mcu: ticks %llu\n", (unsigned long long)b->ticks);
+    if (b->ticks > 0) {
+        /* Two figures: the tick as this board runs it, and without the SLCAN
+         * text its frames cost on the serial line (a board with a CAN
+         * controller writes a mailbox instead). */
+        const double n = (double)b->ticks;
+        printf("mcu: instructions_per_tick_mean %.0f (%.0f of them writing SLCAN lines)\n",
+               per_clock * (double)b->clocks_sum / n, per_clock * (double)b->line_clocks_sum / n);
+        printf("mcu: instructions_per_tick_mean_without_slcan %.0f\n",
+               per_clock * (double)(b->clocks_sum - b->line_clocks_sum) / n);
+        printf("mcu: instructions_per_tick_worst %.0f (tick %llu, %.0f writing SLCAN lines, state %s afterwards)\n",
+               per_clock * b->clocks_max, (unsigned long long)b->worst_tick, per_clock * b->worst_line_clocks,
+               proto_state_name(b->worst_state));
+    }
+    printf("mcu: frames_in_per_tick_max %u\n", b->frames_in_max);
+    printf("mcu: host_slcan_rejected %u\nmcu: board_refusals %u\n", can_slcan_rejected(&b->line), b->bells);
+    for (size_t i = 0; i < b->nfigures; i++)
+        printf("mcu: %s %u\n", b->figures[i].name, b->figures[i].value);
+    if (wall_s > 0)
+        printf("mcu: realtime_factor %.2f (%.2f s of machine time in %.2f s)\n", machine_s / wall_s, machine_s,
+               wall_s);
 }
 
 static double wall_now_s(void)
@@ -160,7 +197,7 @@ int cli_run(int argc, char **argv)
         { "specimen", required_argument, NULL, 'p' }, { "set", required_argument, NULL, 'S' },
         { "max-time", required_argument, NULL, 'm' }, { "no-plot", no_argument, NULL, 'n' },
         { "quiet", no_argument, NULL, 'q' },          { "help", no_argument, NULL, 'h' },
-        { "vtk", required_argument, NULL, 'v' },
+        { "vtk", required_argument, NULL, 'v' },      { "controller", required_argument, NULL, 'C' },
         { 0, 0, 0, 0 },
     };
     static run_config_t cfg;
@@ -172,7 +209,7 @@ int cli_run(int argc, char **argv)
     int opt;
     optind = 1;
     opterr = 0;
-    while ((opt = getopt_long(argc, argv, "o:s:p:S:m:v:nqh", options, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "o:s:p:S:m:v:nqhC:", options, NULL)) != -1) {
         int shared = cli_test_option("run", opt, optarg, &cfg);
         if (shared < 0)
             return CLI_EXIT_USAGE;
@@ -189,6 +226,19 @@ int cli_run(int argc, char **argv)
             break;
         case 'n':
             want_plot = false;
+            break;
+        case 'C':
+            if (strcmp(optarg, "firmware") == 0) {
+                cfg.controller_elf[0] = '\0';
+            } else if (strcmp(optarg, "qemu") == 0) {
+                board_qemu_default_elf(cfg.controller_elf, sizeof cfg.controller_elf);
+            } else if (strncmp(optarg, "qemu:", 5) == 0 && optarg[5] != '\0' &&
+                       strlen(optarg + 5) < sizeof cfg.controller_elf) {
+                snprintf(cfg.controller_elf, sizeof cfg.controller_elf, "%s", optarg + 5);
+            } else {
+                fprintf(stderr, "tensile run: --controller %s: firmware, qemu or qemu:ELF\n", optarg);
+                return CLI_EXIT_USAGE;
+            }
             break;
         case 'q':
             quiet = true;
@@ -256,8 +306,12 @@ int cli_run(int argc, char **argv)
                  sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "a signal");
     else
         snprintf(why, sizeof why, "machine time ran out (--max-time)");
-    run_settle(&run, console_finished(&run.console) && sig == 0 ? NULL : why);
+    if (run_error(&run))
+        snprintf(why, sizeof why, "the controller board stopped answering");
+    run_settle(&run, console_finished(&run.console) && sig == 0 && !run_error(&run) ? NULL : why);
     const double wall_s = wall_now_s() - wall0_s;
+    if (run.on_board)
+        board_report(&run.board, quiet, run_time_s(&run), wall_s);
 
     const console_t *c = &run.console;
     const char *specimen = cfg.specimen[0] ? cfg.specimen : specimen_default_name;
@@ -274,7 +328,10 @@ int cli_run(int argc, char **argv)
         results_write_report(stdout, c, s, specimen, (unsigned long long)cfg.seed, run_time_s(&run), notes);
     if (!quiet)
         dem_speed(run.specimen, run_time_s(&run), wall_s);
-    if (rc == CLI_EXIT_OK && c->phase != CONSOLE_DONE) {
+    if (rc == CLI_EXIT_OK && run_error(&run)) {
+        fprintf(stderr, "tensile run: the controller board: %s\n", run_error(&run));
+        rc = CLI_EXIT_TEST_FAILED;
+    } else if (rc == CLI_EXIT_OK && c->phase != CONSOLE_DONE) {
         fprintf(stderr, "tensile run: test not completed: %s\n", c->error);
         rc = sig != 0 ? CLI_EXIT_SIGNAL + sig : CLI_EXIT_TEST_FAILED;
     }

@@ -67,20 +67,41 @@ int run_open(run_t *r, const run_config_t *cfg, const console_events_t *events, 
     plant_init(&r->plant, &plant_cfg, r->specimen);
     plant_node_init(&r->plant_node, r->plant_port, &r->plant, &node_cfg);
     console_init(&r->console, r->host_port, s->fw, events);
+    if (r->cfg.controller_elf[0]) {
+        if (board_qemu_start(&r->board, r->cfg.controller_elf, err, err_len) != 0) {
+            run_close(r);
+            return -1;
+        }
+        r->on_board = true;
+    }
     return 0;
 }
 
 bool run_tick(run_t *r)
 {
+    if (run_error(r))
+        return false;
     if (!r->powered) {
         /* Power-on at the first tick, so that a tap set after run_open() sees
          * the boot-up heartbeat too. */
-        hal_sim_attach(r->fw_port);
-        ctl_init();
+        if (r->on_board) {
+            if (board_qemu_power_on(&r->board, r->fw_port) != 0)
+                return false;
+        } else {
+            hal_sim_attach(r->fw_port);
+            ctl_init();
+        }
         r->powered = true;
     }
-    hal_sim_tick();
-    ctl_tick();
+    if (r->on_board) {
+        /* The same tick on the board: what came for the controller goes down
+         * the serial line, what it sent comes back onto the bus in its order. */
+        if (board_qemu_tick(&r->board, r->fw_port) != 0)
+            return false;
+    } else {
+        hal_sim_tick();
+        ctl_tick();
+    }
     plant_node_process(&r->plant_node);
     console_process(&r->console);
     r->ticks++;
@@ -93,7 +114,7 @@ void run_settle(run_t *r, const char *why)
         return;
     if (why != NULL)
         console_abort(&r->console, why);
-    for (int k = 0; k < RUN_SETTLE_TICKS; k++)
+    for (int k = 0; k < RUN_SETTLE_TICKS && !run_error(r); k++)
         (void)run_tick(r);
 }
 
@@ -102,8 +123,16 @@ double run_time_s(const run_t *r)
     return (double)r->ticks * 1e-3;
 }
 
+const char *run_error(const run_t *r)
+{
+    return r->on_board && r->board.error[0] ? r->board.error : NULL;
+}
+
 void run_close(run_t *r)
 {
+    if (r->on_board)
+        (void)board_qemu_stop(&r->board);
+    r->on_board = false;
     if (r->specimen)
         r->specimen->ops->destroy(r->specimen);
     r->specimen = NULL;

@@ -11,6 +11,7 @@
 #include <stddef.h>                 /* size_t */
 #include <stdint.h>                 /* uint64_t */
 #include "hal/can_mem.h"            /* can_mem_bus_t */
+#include "board_qemu.h"             /* board_qemu_t */
 #include "host/console/console.h"   /* console_t */
 #include "host/plant/plant.h"       /* plant_t */
 #include "host/plant/plant_node.h"  /* plant_node_t */
@@ -22,6 +23,9 @@ typedef struct {
     char specimen[1024]; /* "elastic", "dem", "dem:model1", ...; "" = the default */
     uint64_t seed;
     double max_time_s;   /* machine time after which the run gives up */
+    /* "": the controller is the host-built firmware; else the board's ELF,
+     * run under qemu in lockstep (board_qemu.h, docs/mcu.md) */
+    char controller_elf[1024];
 } run_config_t;
 
 typedef struct {
@@ -34,6 +38,8 @@ typedef struct {
     console_t console;
     uint64_t ticks;
     bool powered; /* the controller has booted (at the first tick) */
+    bool on_board; /* the controller is the emulated board (cfg.controller_elf) */
+    board_qemu_t board;
 } run_t;
 
 void run_config_defaults(run_config_t *cfg);
@@ -53,7 +59,8 @@ specimen_t *run_specimen_create(const run_config_t *cfg, char *err, size_t err_l
  * nothing is written. events may be NULL. The controller powers on at the
  * first run_tick(), so a tap set on r->bus in between sees every frame. */
 int run_open(run_t *r, const run_config_t *cfg, const console_events_t *events, char *err, size_t err_len);
-/* One tick. Returns true while the test goes on. */
+/* One tick. Returns true while the test goes on; false also when the board
+ * stopped answering (run_error says why). */
 bool run_tick(run_t *r);
 /* After run_tick() said the test is over: unless it completed, the crosshead
  * is stopped (why: the operator's reason, sent as STOP and reported; NULL
@@ -64,6 +71,8 @@ bool run_tick(run_t *r);
 void run_settle(run_t *r, const char *why);
 /* Machine time in seconds. */
 double run_time_s(const run_t *r);
+/* Why the controller stopped (the board's serial line), NULL while it runs. */
+const char *run_error(const run_t *r);
 void run_close(run_t *r);
 
 #endif /* RUN_H */
