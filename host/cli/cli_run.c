@@ -128,6 +128,8 @@ static void board_report(board_qemu_t *b, bool quiet, double machine_s, double w
                proto_state_name(b->worst_state));
     }
     printf("mcu: frames_in_per_tick_max %u\n", b->frames_in_max);
+    if (b->noise_every > 0)
+        printf("mcu: host_noise_lines %u\n", b->noise_lines);
     printf("mcu: host_slcan_rejected %u\nmcu: board_refusals %u\n", can_slcan_rejected(&b->line), b->bells);
     for (size_t i = 0; i < b->nfigures; i++)
         printf("mcu: %s %u\n", b->figures[i].name, b->figures[i].value);

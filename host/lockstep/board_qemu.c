@@ -112,6 +112,9 @@ int board_qemu_start(board_qemu_t *b, const char *elf, char *err, size_t err_len
         snprintf(err, err_len, "%s: %s (apt-get install qemu-system-arm)", qemu, strerror(exec_errno));
         return -1;
     }
+    const char *noise = getenv("TENSILE_QEMU_NOISE");
+    if (noise != NULL)
+        b->noise_every = (uint32_t)strtoul(noise, NULL, 10);
     b->pid = pid;
     b->to_board = down[1];
     b->from_board = up[0];
@@ -166,10 +169,31 @@ int board_qemu_power_on(board_qemu_t *b, can_port_t *bus)
     return read_answer(b, bus, &b->end_of_tick);
 }
 
+/* Corrupted lines, one of each kind the board must reject (and answer with
+ * BELL, but for the overlong one, which it drops unread): bad hex, a length
+ * that is not its dlc's, dlc 9, a 29-bit id above 0x1FFFFFFF, a line cut in
+ * half, a line of 100 characters. Whole lines: the frames around them stay
+ * whole, so the run must stay the same. */
+static int send_noise(board_qemu_t *b)
+{
+    static const char noise[] = "t18G8000000000000000\r"
+                                "t1823AABB\r"
+                                "t182900000000000000000\r"
+                                "T200000000\r"
+                                "t1828000\r"
+                                "AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA\r";
+    if (can_slcan_write(&b->line, noise, sizeof noise - 1) != 0)
+        return fail(b, "cannot write to the board's serial line");
+    b->noise_lines += BOARD_QEMU_NOISE_LINES;
+    return 0;
+}
+
 int board_qemu_tick(board_qemu_t *b, can_port_t *bus)
 {
     struct can_frame f;
     uint32_t frames = 0;
+    if (b->noise_every > 0 && b->ticks % b->noise_every == 0 && send_noise(b) != 0)
+        return -1;
     while (can_recv(bus, &f) == CAN_OK) {
         if (++frames > BOARD_QEMU_FRAMES_PER_TICK)
             return fail(b, "more frames for the controller in one tick than the board's queue holds");

@@ -25,6 +25,7 @@
 /* The board's receive queue (hal/mps2/mps2_port.h): no tick may bring more. */
 #define BOARD_QEMU_FRAMES_PER_TICK 16U
 #define BOARD_QEMU_FIGURES 32U
+#define BOARD_QEMU_NOISE_LINES 6U
 
 typedef struct {
     char name[32];
@@ -55,6 +56,10 @@ typedef struct {
     uint32_t frames_in_max;   /* the most frames sent to the board for one tick */
     uint32_t bells;           /* lines the board refused */
     char error[256];          /* why the board stopped answering, "" while it answers */
+    /* A test's knob: TENSILE_QEMU_NOISE=N sends BOARD_QEMU_NOISE_LINES
+     * corrupted lines before every N-th tick's frames. */
+    uint32_t noise_every;
+    uint32_t noise_lines;     /* corrupted lines sent */
 } board_qemu_t;
 
 /* Start qemu with the board's ELF; 0, or -1 with a message in err. */
