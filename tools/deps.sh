@@ -16,6 +16,8 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #   python3-canmatrix: a second reader of docs/tensile.dbc (tests/interop/test_dbc_canmatrix.sh)
 #   lammps: the reference code beside the DEM in make bench (tools/bench_lammps.sh)
 #   clang + libclang-rt-dev: the fuzz targets (fuzz/, libFuzzer) in make fuzz and make test
+#   qemu-system-arm + python3-serial: the firmware on an emulated Cortex-M3 board
+#     (make firmware-arm, tests/mcu/: lockstep, paced, python-can over SLCAN)
 #   gcc-aarch64-linux-gnu + libc6-dev-arm64-cross (only recommended by the
 #     compiler) + qemu-user + the arm64 runtime libraries: the aarch64 build
 #     (tools/cross.mk) run under qemu-aarch64 (tests/cross/). The libraries
@@ -25,6 +27,7 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #     native libc6 with it (a stable update); libgomp1 is for -fopenmp.
 optional="gcc-arm-none-eabi libnewlib-arm-none-eabi gnuplot-nox valgrind can-utils
           user-mode-linux busybox-static python3-can python3-msgpack python3-canmatrix lammps clang libclang-rt-dev
+          qemu-system-arm python3-serial
           gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libc6:arm64 libcmocka0:arm64
           libcsv3:arm64 libmsgpackc2:arm64 libgomp1:arm64"
 if [ "${TENSILE_DEPS:-all}" = all ]; then

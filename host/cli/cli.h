@@ -20,5 +20,6 @@ int cli_eds(int argc, char **argv);
 int cli_firmware(int argc, char **argv);
 int cli_plant(int argc, char **argv);
 int cli_console(int argc, char **argv);
+int cli_gateway(int argc, char **argv);
 
 #endif /* CLI_H */

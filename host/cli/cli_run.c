@@ -109,7 +109,7 @@ static void dem_speed(const specimen_t *specimen, double machine_s, double wall_
  * `mcu: NAME VALUE [UNIT]` line each, as the nodes print theirs. */
 static void board_report(board_qemu_t *b, bool quiet, double machine_s, double wall_s)
 {
-    if (board_qemu_read_figures(b) != 0 || quiet)
+    if (board_qemu_read_figures(b, NULL) != 0 || quiet)
         return;
     const double per_clock = BOARD_QEMU_INSN_PER_CLOCK;
     printf("mcu: board qemu mps2-an385 (Cortex-M3), lockstep, -icount shift=0\n");

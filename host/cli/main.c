@@ -20,6 +20,7 @@ static const subcommand_t subcommands[] = {
     { "firmware", cli_firmware, "the controller as its own node on a real bus (--bus), paced on the wall clock" },
     { "plant", cli_plant, "the plant (drive, sensors, specimen) as its own node on a real bus" },
     { "console", cli_console, "the operator's console as its own node: configure, start, record a test" },
+    { "gateway", cli_gateway, "a controller board's serial line (SLCAN, e.g. qemu's) onto a real bus" },
 };
 #define SUBCOMMAND_COUNT (sizeof subcommands / sizeof subcommands[0])
 

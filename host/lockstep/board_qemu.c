@@ -123,6 +123,17 @@ int board_qemu_start(board_qemu_t *b, const char *elf, char *err, size_t err_len
     return 0;
 }
 
+void board_qemu_attach(board_qemu_t *b, int rfd, int wfd, const char *name)
+{
+    memset(b, 0, sizeof *b);
+    b->pid = -1;
+    b->began = true; /* a running board: every frame counts */
+    b->to_board = wfd;
+    b->from_board = rfd;
+    can_slcan_open(&b->line, rfd, wfd, name);
+    can_slcan_on_line(&b->line, on_line, b);
+}
+
 static int fail(board_qemu_t *b, const char *what)
 {
     if (b->error[0] == '\0')
@@ -217,13 +228,13 @@ int board_qemu_tick(board_qemu_t *b, can_port_t *bus)
     return 0;
 }
 
-int board_qemu_read_figures(board_qemu_t *b)
+int board_qemu_read_figures(board_qemu_t *b, can_port_t *bus)
 {
     b->figures_done = false;
     b->nfigures = 0;
     if (command(b, "#s\r") != 0)
         return -1;
-    return read_answer(b, NULL, &b->figures_done);
+    return read_answer(b, bus, &b->figures_done);
 }
 
 bool board_qemu_figure(const board_qemu_t *b, const char *name, uint32_t *value)

@@ -70,9 +70,14 @@ int board_qemu_power_on(board_qemu_t *b, can_port_t *bus);
 /* One tick: the frames waiting on bus to the board, "#t", the board's frames
  * onto bus. 0, or -1 with b->error. */
 int board_qemu_tick(board_qemu_t *b, can_port_t *bus);
-/* The board's own figures ("#s": ticks, SLCAN counters, stack high-water...);
+/* A board already running on a serial line (rfd, wfd: qemu's pty or socket,
+ * a real board's adapter): no qemu started, every frame from it counts. For
+ * the gateway, which relays its frames itself and reads its figures. */
+void board_qemu_attach(board_qemu_t *b, int rfd, int wfd, const char *name);
+/* The board's own figures ("#s": ticks, lateness, SLCAN counters, stack
+ * high-water...); the frames that come meanwhile go onto bus (NULL: dropped).
  * 0, or -1 with b->error. */
-int board_qemu_read_figures(board_qemu_t *b);
+int board_qemu_read_figures(board_qemu_t *b, can_port_t *bus);
 /* A figure by name; false when the board did not give it. */
 bool board_qemu_figure(const board_qemu_t *b, const char *name, uint32_t *value);
 /* Quit qemu ("#q", then a kill if it does not end); its exit status or -1. */
