@@ -1,0 +1,36 @@
+#!/bin/sh
+# test_mcu_paced.sh - the hardware-in-the-loop rehearsal with the controller as
+# target code: the emulated board ticking on its SysTick (qemu on the wall
+# clock, no -icount), its UART onto the python-can compatible UDP bus through
+# tensile gateway, against tensile plant and tensile console, in a private
+# network namespace. The test completes with the lockstep run's results
+# (within the load cell's noise: tests/interop/compare_results.sh), and the
+# board reports its tick lateness and missed ticks as tensile firmware does.
+set -u
+if nm "${TENSILE:-build/tensile}" 2>/dev/null | grep -q __asan_init; then
+    echo "SKIP under make SAN=1: paced on the wall clock, and the sanitizers' slowdown is not the machine's"
+    exit 77
+fi
+. tests/mcu/mcu_common.sh
+T=${TENSILE:-build/tensile}
+unshare --net -- true 2>/dev/null || { echo "SKIP: no network namespace (needs root)"; exit 77; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0
+check() { what=$1; shift; if "$@"; then echo "ok: $what"; else echo "FAIL: $what"; fails=$((fails + 1)); fi; }
+opts="--specimen elastic --set load_cell_capacity_n=100"
+# shellcheck disable=SC2086
+"$T" run --quiet --no-plot --out "$tmp/lockstep" $opts
+# shellcheck disable=SC2086
+tests/interop/netns.sh tests/mcu/paced_nodes.sh "$T" "$ELF" udp "$tmp/paced" $opts
+rc=$?
+[ $rc -eq 77 ] && exit 77
+for n in gateway console; do sed 's/^/  /' "$tmp/paced/$n.txt"; done
+check "the board, paced, completes the test over udp (exit $rc)" [ $rc -eq 0 ]
+check "with the lockstep run's results" tests/interop/compare_results.sh "$tmp/lockstep/results.csv" "$tmp/paced/results.csv"
+for f in tick_lateness_p50 tick_lateness_p99 tick_lateness_max; do
+    check "the board reports $f" grep -q "^mcu: $f [0-9]* us" "$tmp/paced/gateway.txt"
+done
+check "and its missed ticks" grep -q "^mcu: missed_ticks [0-9]" "$tmp/paced/gateway.txt"
+check "no SLCAN line rejected on a clean line" sh -c "grep -q '^mcu: slcan_rejected 0$' '$tmp/paced/gateway.txt' && grep -q '^gateway: slcan_rejected 0 ' '$tmp/paced/gateway.txt'"
+[ $fails -eq 0 ]
