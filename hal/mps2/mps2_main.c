@@ -3,7 +3,7 @@
  * The same firmware/ as the host build, over the same HAL (hal/hal_sim.c),
  * whose CAN port is the UART carrying SLCAN lines (mps2_port.c). Two modes
  * (docs/mcu.md):
- *   paced     from reset: SysTick at 1 kHz runs the ticks on qemu's clock;
+ *   paced     from reset: SysTick at 1 kHz ("#rN": N Hz) runs the ticks on qemu's clock;
  *             lateness and missed ticks are measured as the host's firmware
  *             node measures them;
  *   lockstep  from the host's "#i" on: the host runs each tick ("#t") after
@@ -23,6 +23,7 @@
 #include "mps2_board.h"          /* board_main, mps2_stack_* */
 #include "mps2_lateness.h"       /* mps2_lateness_t */
 #include "mps2_port.h"           /* mps2_port, mps2_port_push */
+#include "mps2_regs.h"           /* MPS2_CPU_HZ */
 #include "mps2_semihost.h"       /* semihost_exit */
 #include "mps2_tick.h"           /* mps2_tick_* */
 #include "mps2_uart.h"           /* mps2_uart_* */
@@ -40,6 +41,8 @@ typedef struct {
     uint32_t missed_ticks;
     mps2_lateness_t lateness;
     uint32_t tick_clocks_max; /* the longest tick, processor clocks */
+    uint32_t rate_hz;         /* paced: ticks per second */
+    uint32_t sensor_late;     /* ticks begun before the last SYNC's SENSOR came */
 } board_t;
 
 static board_t board;
@@ -88,6 +91,8 @@ static void power_on(uint32_t sensor_timeout_ms)
  * with a CAN controller would not spend). */
 static uint32_t run_tick(uint32_t *line_clocks)
 {
+    if (mps2_port_awaiting_sensor())
+        board.sensor_late++;
     const uint32_t line0 = mps2_port_stats()->tx_clocks;
     const uint32_t t0 = mps2_tick_counter();
     hal_sim_tick();
@@ -117,6 +122,7 @@ static void figures(void)
     const ctl_view_t *v = ctl_view();
     emit("ticks", board.ticks);
     emit("lockstep", board.lockstep);
+    emit("tick_rate_hz", board.lockstep ? 0 : board.rate_hz);
     emit("tick_lateness_p50_us", mps2_lateness_percentile_us(&board.lateness, 50));
     emit("tick_lateness_p99_us", mps2_lateness_percentile_us(&board.lateness, 99));
     emit("tick_lateness_max_us", board.lateness.max_us);
@@ -134,6 +140,8 @@ static void figures(void)
     emit("port_queue_overruns", mps2_port_stats()->queue_overruns);
     emit("hal_fifo_overruns", hs->fifo_overruns);
     emit("sensor_seq_gaps", hs->seq_gaps);
+    emit("sensor_late", board.sensor_late);
+    emit("samples_overwritten", hs->samples_overwritten);
     emit("stack_high_water_bytes", mps2_stack_high_water());
     emit("stack_bytes", mps2_stack_size());
     emit("state", v->state);
@@ -152,8 +160,28 @@ static void end_of_tick(uint32_t clocks, uint32_t line_clocks)
     mps2_uart_write(line, 17);
 }
 
+/* "#rN": pace at N ticks per second (decimal, 1..1000); true when taken. */
+static bool set_rate(const char *line, uint32_t len)
+{
+    uint32_t hz = 0;
+    for (uint32_t i = 2; i < len; i++) {
+        if (line[i] < '0' || line[i] > '9' || hz > MPS2_TICK_HZ)
+            return false;
+        hz = hz * 10U + (uint32_t)(line[i] - '0');
+    }
+    if (len < 3 || hz < 1U || hz > MPS2_TICK_HZ || board.lockstep)
+        return false;
+    mps2_tick_paced(hz);
+    board.rate_hz = hz;
+    return true;
+}
+
 static void board_command(const char *line, uint32_t len)
 {
+    if (line[0] == '#' && len > 2 && line[1] == 'r') {
+        put(set_rate(line, len) ? "\r" : "\a");
+        return;
+    }
     if (line[0] == '#' && len == 2) {
         switch (line[1]) {
         case 'i': /* lockstep from here on: "#b", then what power-on sends, then "#e" */
@@ -235,9 +263,10 @@ void board_main(void)
 {
     slcan_reader_init(&board.reader);
     mps2_lateness_init(&board.lateness);
+    board.rate_hz = MPS2_TICK_HZ;
     mps2_uart_init();
     power_on(PACED_SENSOR_TIMEOUT_MS);
-    mps2_tick_paced();
+    mps2_tick_paced(MPS2_TICK_HZ);
     for (;;) {
         read_uart();
         if (!board.lockstep) {
@@ -246,7 +275,8 @@ void board_main(void)
             if (due > 0) {
                 /* Whole periods late: those deadlines are skipped, never run in a burst. */
                 board.missed_ticks += due - 1U;
-                mps2_lateness_add(&board.lateness, (due - 1U) * 1000U + late_clocks / (MPS2_CLOCKS_PER_TICK / 1000U));
+                mps2_lateness_add(&board.lateness,
+                                  (due - 1U) * mps2_tick_period_us() + late_clocks / (MPS2_CPU_HZ / 1000000U));
                 uint32_t line_clocks;
                 (void)run_tick(&line_clocks);
                 continue;

@@ -1,6 +1,7 @@
 /* mps2_port.c - the board's CAN port over the UART (see mps2_port.h). */
 #include "mps2_port.h"
 #include "hal/slcan.h" /* slcan_encode */
+#include "proto/proto.h" /* PROTO_ID_SYNC, PROTO_ID_SENSOR */
 #include "mps2_tick.h" /* mps2_tick_counter, mps2_tick_clocks */
 #include "mps2_uart.h" /* mps2_uart_write */
 
@@ -8,6 +9,7 @@ typedef struct {
     can_port_t port;
     struct can_frame queue[MPS2_PORT_QUEUE_LEN];
     uint32_t head, tail; /* free-running; count = tail - head */
+    bool awaiting_sensor; /* a SYNC went out, its SENSOR has not come */
     mps2_port_stats_t stats;
 } mps2_port_t;
 
@@ -25,6 +27,8 @@ static can_status_t port_send(can_port_t *port, const struct can_frame *frame)
     }
     mps2_uart_write(line, n);
     port->stats.tx_frames++;
+    if (frame->can_id == PROTO_ID_SYNC)
+        board_port.awaiting_sensor = true;
     board_port.stats.tx_clocks += mps2_tick_clocks(t0, mps2_tick_counter());
     return CAN_OK;
 }
@@ -57,7 +61,14 @@ bool mps2_port_push(const struct can_frame *frame)
     }
     board_port.queue[board_port.tail % MPS2_PORT_QUEUE_LEN] = *frame;
     board_port.tail++;
+    if (frame->can_id == PROTO_ID_SENSOR)
+        board_port.awaiting_sensor = false;
     return true;
+}
+
+bool mps2_port_awaiting_sensor(void)
+{
+    return board_port.awaiting_sensor;
 }
 
 void mps2_port_clear(void)

@@ -26,6 +26,9 @@ typedef struct {
 can_port_t *mps2_port(void);
 /* Queue a received frame; false (and counted) when the queue is full. */
 bool mps2_port_push(const struct can_frame *frame);
+/* True from a SYNC sent until a SENSOR is queued: a tick that begins so
+ * lacks the sample of the last SYNC (the host firmware's sensor_late). */
+bool mps2_port_awaiting_sensor(void);
 /* Forget every queued frame. */
 void mps2_port_clear(void);
 const mps2_port_stats_t *mps2_port_stats(void);

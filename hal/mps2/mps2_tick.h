@@ -6,11 +6,13 @@
 
 #include <stdint.h> /* uint32_t */
 
-#define MPS2_TICK_HZ 1000U
-#define MPS2_CLOCKS_PER_TICK 25000U /* MPS2_CPU_HZ / MPS2_TICK_HZ */
+#define MPS2_TICK_HZ 1000U /* real time: one tick, 1 ms of machine time, per ms */
 
-/* A SysTick interrupt every 1 ms. */
-void mps2_tick_paced(void);
+/* A SysTick interrupt hz times a second (1..1000); each tick is 1 ms of
+ * machine time whatever the rate, as `tensile firmware --rate` has it. */
+void mps2_tick_paced(uint32_t hz);
+/* The paced period in us. */
+uint32_t mps2_tick_period_us(void);
 /* No interrupt: a 24-bit down-counter of processor clocks. */
 void mps2_tick_free(void);
 /* Paced: the periods elapsed since the last call (0 when none); *late_clocks
@@ -18,7 +20,8 @@ void mps2_tick_free(void);
 uint32_t mps2_tick_take(uint32_t *late_clocks);
 /* The counter now (it counts down). */
 uint32_t mps2_tick_counter(void);
-/* Clocks from counter value then to counter value now (free-running, < 2^24). */
+/* Clocks from counter value then to counter value now (free-running: below
+ * 2^24; paced: below one period). */
 uint32_t mps2_tick_clocks(uint32_t then, uint32_t now);
 
 #endif /* MPS2_TICK_H */

@@ -115,7 +115,7 @@ static int bus_fd(const can_link_t *link)
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: tensile gateway --serial ENDPOINT --bus NAME [--duration S]\n\n"
+            "usage: tensile gateway --serial ENDPOINT --bus NAME [--rate HZ] [--duration S]\n\n"
             "Bridges a controller board's serial line, CAN frames as SLCAN (Lawicel) lines,\n"
             "onto a bus, both ways, as slcand does for SocketCAN; at the end prints its\n"
             "counters and the board's figures (tick lateness, missed ticks, SLCAN lines\n"
@@ -124,6 +124,10 @@ static void usage(FILE *out)
             "                     or a device (qemu -serial pty's /dev/pts/N, a tty)\n"
             "  --bus NAME         socketcan:IFACE, udp, udp6, udp:GROUP[:PORT] (docs/transports.md);\n"
             "                     not mem: the in-process bus is tensile run's\n"
+            "  --rate HZ          ask the board to tick HZ times a second (1..1000; each tick is\n"
+            "                     1 ms of machine time whatever the rate), as tensile firmware\n"
+            "                     --rate: qemu's UART takes one byte at a time, too slow for\n"
+            "                     1 kHz of sensor frames (docs/mcu.md)\n"
             "  --duration S       stop after S seconds (default: until SIGTERM/SIGINT)\n");
 }
 
@@ -132,20 +136,28 @@ int cli_gateway(int argc, char **argv)
     static const struct option options[] = {
         { "serial", required_argument, NULL, 's' }, { "bus", required_argument, NULL, 'b' },
         { "duration", required_argument, NULL, 'd' }, { "help", no_argument, NULL, 'h' },
+        { "rate", required_argument, NULL, 'r' },
         { 0, 0, 0, 0 },
     };
     const char *serial = NULL, *bus = NULL;
-    double duration_s = 0.0;
+    double duration_s = 0.0, rate_hz = 0.0;
     int opt;
     optind = 1;
     opterr = 0;
-    while ((opt = getopt_long(argc, argv, "s:b:d:h", options, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "s:b:d:r:h", options, NULL)) != -1) {
         switch (opt) {
         case 's': serial = optarg; break;
         case 'b': bus = optarg; break;
         case 'd':
             if (!cli_parse_number("gateway", "--duration", optarg, 0.001, 1e7, &duration_s))
                 return CLI_EXIT_USAGE;
+            break;
+        case 'r':
+            if (!cli_parse_number("gateway", "--rate", optarg, 1, 1000, &rate_hz) || rate_hz != (int)rate_hz) {
+                if (rate_hz != (int)rate_hz)
+                    fprintf(stderr, "tensile gateway: --rate %s: a whole number of ticks per second\n", optarg);
+                return CLI_EXIT_USAGE;
+            }
             break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default:
@@ -176,6 +188,16 @@ int cli_gateway(int argc, char **argv)
     board_qemu_attach(&board, fd, fd, serial);
     can_port_t *line = &board.line.port, *port = link.port;
     cli_catch_stop_signals();
+    if (rate_hz > 0) {
+        char cmd[16];
+        int n = snprintf(cmd, sizeof cmd, "#r%d\r", (int)rate_hz);
+        if (can_slcan_write(&board.line, cmd, (size_t)n) != 0) {
+            fprintf(stderr, "tensile gateway: --serial %s: %s\n", serial, strerror(board.line.sys_errno));
+            close(fd);
+            can_close(&link);
+            return CLI_EXIT_USAGE;
+        }
+    }
 
     const double end_s = duration_s > 0 ? now_s() + duration_s : 0.0;
     uint64_t to_bus = 0, to_board = 0;

@@ -16,7 +16,7 @@ sock="$out/board.sock"
 qemu-system-arm -M mps2-an385 -display none -monitor none -serial "unix:$sock,server=on,wait=off" \
     -semihosting-config enable=on,target=native -kernel "$elf" >"$out/qemu.txt" 2>&1 </dev/null &
 qemu=$!
-"$tensile" gateway --serial "unix:$sock" --bus "$bus" >"$out/gateway.txt" 2>&1 &
+"$tensile" gateway --serial "unix:$sock" --bus "$bus" ${GATEWAY_OPTS:-} >"$out/gateway.txt" 2>&1 &
 gateway=$!
 "$tensile" console --bus "$bus" --out "$out" --quiet "$@" >"$out/console.txt" 2>&1 &
 console=$!
