@@ -18,6 +18,8 @@ trap 'rm -rf "$tmp"' EXIT
 lb=""
 command -v stdbuf >/dev/null 2>&1 && lb="stdbuf -oL"
 for b in "$@"; do { $lb "$b" || echo "bench: FAILED $b"; } | tee -a "$tmp/bench.out"; done
+# The firmware on the emulated Cortex-M3 board (skipped where the tools are missing).
+"$(dirname "$0")/bench_mcu.sh" || echo "bench: FAILED tools/bench_mcu.sh"
 # LAMMPS on the same machine in the same run (skipped where it is missing).
 "$(dirname "$0")/bench_lammps.sh" "$tmp/bench.out" || echo "bench: FAILED tools/bench_lammps.sh"
 if ! command -v valgrind >/dev/null 2>&1; then

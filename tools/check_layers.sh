@@ -15,11 +15,16 @@
 # for one line.
 set -u
 # FOLDER: what it may include besides itself. A folder ending in / is any
-# file in it; anything else is one file.
+# file in it; anything else is one file. hal/mps2 (the Cortex-M3 board) is a
+# board's application: besides its peripherals it wires hal_sim.c to the
+# controller, so it alone in hal/ may reach the firmware's entry points
+# (controller.h) and the board's parameter defaults (params.h), as
+# host/lockstep does on the host.
 rules='
 lib:
 proto:
 hal: proto/
+hal/mps2: proto/ hal/ firmware/controller.h firmware/params.h
 firmware: proto/ hal/hal.h
 dem_core: lib/
 host/common: lib/ proto/ hal/ firmware/ dem_core/
