@@ -5,8 +5,8 @@
 # whole elastic test (with corrupted SLCAN lines thrown at the board, which
 # it must reject and count, keeping the run the same) and for an E-stop
 # during the pull (the same EMCY, the drive stopped within 2 ticks). The DEM
-# specimen is left out: it costs the same on the board, and minutes more
-# under emulation (docs/mcu.md).
+# specimen costs the board what the elastic one does, and the host a minute
+# more under emulation: TENSILE_MCU_DEM=1 adds it (docs/mcu.md).
 set -u
 . tests/mcu/mcu_common.sh
 T=build/tensile
@@ -78,6 +78,10 @@ if [ $# -eq 2 ] && awk -v a="$1" -v b="$2" 'BEGIN { exit !(b - a <= 0.0020001) }
     echo "ok: E-stop seen at $1 s, drive disabled at $2 s (within 2 ticks)"
 else
     fail "the drive was not disabled within 2 ticks of the E-stop (${stop:-not found})"
+fi
+# 3. On request, the default DEM specimen.
+if [ "${TENSILE_MCU_DEM:-0}" = 1 ]; then
+    same dem 0 --seed 1
 fi
 [ $fails -eq 0 ] || exit 1
 echo "PASS: the board in lockstep gives the host build's files"
