@@ -178,6 +178,11 @@ static bool set_rate(const char *line, uint32_t len)
 
 static void board_command(const char *line, uint32_t len)
 {
+    if (line[0] == '#' && len == 3 && line[1] == 'o' && (line[2] == '0' || line[2] == '1')) {
+        hal_sim_set_bus_off(line[2] == '1'); /* the lockstep runner's injected bus-off */
+        put("\r");
+        return;
+    }
     if (line[0] == '#' && len > 2 && line[1] == 'r') {
         put(set_rate(line, len) ? "\r" : "\a");
         return;

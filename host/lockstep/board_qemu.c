@@ -141,6 +141,13 @@ static int fail(board_qemu_t *b, const char *what)
     return -1;
 }
 
+static int command(board_qemu_t *b, const char *text)
+{
+    if (can_slcan_write(&b->line, text, strlen(text)) != 0)
+        return fail(b, "cannot write to the board's serial line");
+    return 0;
+}
+
 /* Relay the board's frames onto bus until done says the answer is whole;
  * frames before "#b" (the paced board's, before it heard "#i") are dropped. */
 static int read_answer(board_qemu_t *b, can_port_t *bus, const bool *done)
@@ -165,16 +172,11 @@ static int read_answer(board_qemu_t *b, can_port_t *bus, const bool *done)
     return 0;
 }
 
-static int command(board_qemu_t *b, const char *text)
-{
-    if (can_slcan_write(&b->line, text, strlen(text)) != 0)
-        return fail(b, "cannot write to the board's serial line");
-    return 0;
-}
 
 int board_qemu_power_on(board_qemu_t *b, can_port_t *bus)
 {
     b->end_of_tick = false;
+    b->bus_off = false; /* hal_sim_attach() on the board clears it */
     if (command(b, "#i\r") != 0)
         return -1;
     return read_answer(b, bus, &b->end_of_tick);
@@ -199,10 +201,15 @@ static int send_noise(board_qemu_t *b)
     return 0;
 }
 
-int board_qemu_tick(board_qemu_t *b, can_port_t *bus)
+int board_qemu_tick(board_qemu_t *b, can_port_t *bus, bool bus_off)
 {
     struct can_frame f;
     uint32_t frames = 0;
+    if (bus_off != b->bus_off) { /* the runner's injected bus-off, on the board's HAL */
+        if (command(b, bus_off ? "#o1\r" : "#o0\r") != 0)
+            return -1;
+        b->bus_off = bus_off;
+    }
     if (b->noise_every > 0 && b->ticks % b->noise_every == 0 && send_noise(b) != 0)
         return -1;
     while (can_recv(bus, &f) == CAN_OK) {

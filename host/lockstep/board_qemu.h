@@ -38,6 +38,7 @@ typedef struct {
     can_slcan_t line;
     /* the answer being read */
     bool began;               /* "#b": lockstep has begun, frames count from here */
+    bool bus_off;             /* the board's hal_sim is off the bus (injected) */
     bool end_of_tick;
     uint32_t tick_clocks;
     uint32_t tick_line_clocks; /* of tick_clocks, those spent writing SLCAN lines */
@@ -68,8 +69,9 @@ int board_qemu_start(board_qemu_t *b, const char *elf, char *err, size_t err_len
  * its frames go onto bus. 0, or -1 with b->error. */
 int board_qemu_power_on(board_qemu_t *b, can_port_t *bus);
 /* One tick: the frames waiting on bus to the board, "#t", the board's frames
- * onto bus. 0, or -1 with b->error. */
-int board_qemu_tick(board_qemu_t *b, can_port_t *bus);
+ * onto bus; bus_off: the runner's injected bus-off, passed to the board's
+ * hal_sim ("#o1", "#o0") when it changes. 0, or -1 with b->error. */
+int board_qemu_tick(board_qemu_t *b, can_port_t *bus, bool bus_off);
 /* A board already running on a serial line (rfd, wfd: qemu's pty or socket,
  * a real board's adapter): no qemu started, every frame from it counts. For
  * the gateway, which relays its frames itself and reads its figures. */

@@ -4,7 +4,8 @@
 # files byte for byte: curve.csv, results.csv, report.txt and can.log, for a
 # whole elastic test (with corrupted SLCAN lines thrown at the board, which
 # it must reject and count, keeping the run the same) and for an E-stop
-# during the pull (the same EMCY, the drive stopped within 2 ticks). The DEM
+# during the pull (the same EMCY, the drive stopped within 2 ticks), a bus-off
+# and a controller reset. The DEM
 # specimen costs the board what the elastic one does, and the host a minute
 # more under emulation: TENSILE_MCU_DEM=1 adds it (docs/mcu.md).
 set -u
@@ -79,7 +80,15 @@ if [ $# -eq 2 ] && awk -v a="$1" -v b="$2" 'BEGIN { exit !(b - a <= 0.0020001) }
 else
     fail "the drive was not disabled within 2 ticks of the E-stop (${stop:-not found})"
 fi
-# 3. On request, the default DEM specimen.
+# 3. The runner's faults that reach into the controller's board: a bus-off
+# (the board's HAL told so, "#o1") and a controller reset (a second power-on,
+# "#i"): the same files as the host build's.
+same bus_off 1 --specimen elastic --seed 7 --set fault_bus_off_at_s=2
+same reset 1 --specimen elastic --seed 7 --set fault_controller_reset_at_s=2
+[ "$(grep -c ' 701#00$' "$tmp/reset.mcu/can.log")" -eq 2 ] && echo "ok: the board booted twice" ||
+    fail "the reset board's can.log does not hold two boot-ups"
+
+# 4. On request, the default DEM specimen.
 if [ "${TENSILE_MCU_DEM:-0}" = 1 ]; then
     same dem 0 --seed 1
 fi
