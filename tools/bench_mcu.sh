@@ -2,7 +2,7 @@
 # bench_mcu.sh - the firmware on the Cortex-M3 board (make firmware-arm,
 # docs/mcu.md), `bench: NAME VALUE UNIT` lines for tools/bench.sh:
 #   mcu_flash_bytes, mcu_ram_bytes   arm-none-eabi-size of the linked ELF:
-#                                    text + data, and data + bss (the 2 KiB
+#                                    text + data, and data + bss (the 1.75 KiB
 #                                    stack is a bss section of its own);
 #   mcu_stack_high_water_bytes       the painted stack's high-water mark
 #                                    after a whole elastic test in lockstep;

@@ -10,7 +10,7 @@ MEMORY
 
 /* The stack: the top of RAM, this much reserved below it (the painted
  * high-water mark, docs/mcu.md, says how much of it a run used). */
-STACK_BYTES = 2048;
+STACK_BYTES = 1792;
 
 ENTRY(board_reset)
 

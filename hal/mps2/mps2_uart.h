@@ -7,7 +7,7 @@
 #include <stddef.h>  /* size_t */
 #include <stdint.h>  /* uint8_t, uint32_t */
 
-#define MPS2_UART_RX_LEN 256U /* bytes; a power of two */
+#define MPS2_UART_RX_LEN 128U /* bytes; a power of two: the loop drains it between ticks */
 
 typedef struct {
     uint32_t rx_bytes;

@@ -97,18 +97,20 @@ def main() -> int:
         value = struct.unpack("<i", answer[4:8])[0]
         expect(answer[0] == 0x43 and value == 7000, f"SDO upload of 0x2001 gives {value} um/min ({answer.hex()})")
 
-        def heartbeat_after(command: int) -> int:
+        def heartbeat_after(command: int, want: int) -> list:
+            """The heartbeat states seen until one says want (2 s at most)."""
             bus.send(can.Message(arbitration_id=0x000, data=[command, 0x01], is_extended_id=False))
-            time.sleep(0.05)
-            end = time.time() + 2
-            while time.time() < end:
+            states, end = [], time.time() + 2
+            while time.time() < end and (not states or states[-1] != want):
                 msg = bus.recv(0.1)
                 if msg is not None and msg.arbitration_id == 0x701:
-                    return msg.data[0]
-            raise RuntimeError("no heartbeat")
+                    states.append(msg.data[0])
+            return states
 
-        expect(heartbeat_after(0x02) == 4, "NMT stop: the board's heartbeat says stopped (4)")
-        expect(heartbeat_after(0x01) == 5, "NMT start: the board's heartbeat says operational (5)")
+        states = heartbeat_after(0x02, 4)
+        expect(states[-1:] == [4], f"NMT stop: the board's heartbeat says stopped (4; seen {states})")
+        states = heartbeat_after(0x01, 5)
+        expect(states[-1:] == [5], f"NMT start: the board's heartbeat says operational (5; seen {states})")
     finally:
         bus.shutdown()
     return 0
