@@ -9,6 +9,7 @@
 # specimen costs the board what the elastic one does, and the host a minute
 # more under emulation: TENSILE_MCU_DEM=1 adds it (docs/mcu.md).
 set -u
+cd "$(dirname "$0")/../.." || exit 1
 . tests/mcu/mcu_common.sh
 T=build/tensile
 tmp=$(mktemp -d)
@@ -40,7 +41,9 @@ same() {
 fig() { sed -n "s/^mcu: $2 \([0-9]*\).*/\1/p" "$tmp/$1.mcu.out"; }
 
 # 1. A whole test, 6 corrupted lines before every 50th tick.
-TENSILE_QEMU_NOISE=50 same elastic 0 --specimen elastic --seed 7
+export TENSILE_QEMU_NOISE=50
+same elastic 0 --specimen elastic --seed 7
+unset TENSILE_QEMU_NOISE
 noise=$(fig elastic host_noise_lines)
 rejected=$(fig elastic slcan_rejected)
 refused=$(fig elastic board_refusals)

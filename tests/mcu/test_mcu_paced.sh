@@ -13,6 +13,7 @@
 # enough to trip the stall check now and then (docs/mcu.md). 20 mm/min: the
 # test is 4 s of machine time, 41 s of wall time.
 set -u
+cd "$(dirname "$0")/../.." || exit 1
 if nm "${TENSILE:-build/tensile}" 2>/dev/null | grep -q __asan_init; then
     echo "SKIP under make SAN=1: paced on the wall clock, and the sanitizers' slowdown is not the machine's"
     exit 77

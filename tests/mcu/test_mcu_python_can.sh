@@ -4,6 +4,7 @@
 # its UART on a pty) and reads its heartbeat and telemetry, sends it SDO and
 # NMT commands, and throws corrupted SLCAN lines at it (tests/mcu/board_pycan.py).
 set -u
+cd "$(dirname "$0")/../.." || exit 1
 . tests/mcu/mcu_common.sh
 PY=/usr/bin/python3
 if ! $PY -c 'import can, serial' 2>/dev/null; then
