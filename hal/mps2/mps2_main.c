@@ -11,8 +11,10 @@
  *             frames and "#e" (the processor clocks the tick took, the state),
  *             so that the emulated board computes exactly what the host build
  *             does, whatever qemu's timing.
- * The UART interrupt queues bytes; this loop turns them into lines: frames go
- * to the port's queue for hal_sim_tick(), commands are answered here. */
+ * The UART interrupt turns the bytes into lines as they come: frames go to
+ * the port's queue for hal_sim_tick(), a rejected line is counted (its BELL
+ * owed), a command goes to a small queue; this loop answers the commands and
+ * the BELLs, and runs the ticks. Nothing blocks in the interrupt. */
 #include <stdbool.h>             /* bool */
 #include <stddef.h>              /* size_t */
 #include <stdint.h>              /* uint32_t */
@@ -33,10 +35,25 @@
  * the table's default, as the lockstep host run has it. */
 #define PACED_SENSOR_TIMEOUT_MS 100
 
+/* Commands waiting for the loop; longer ones than CMD_TEXT are nobody's. */
+#define CMD_QUEUE_LEN 4U /* a power of two */
+#define CMD_TEXT 15U
+typedef struct {
+    char text[CMD_TEXT + 1];
+    uint8_t len; /* CMD_TEXT + 1: too long */
+} board_cmd_t;
+
 typedef struct {
     bool lockstep;
+    /* filled by the receive interrupt */
     slcan_reader_t reader;
     slcan_line_stats_t lines;
+    board_cmd_t cmd[CMD_QUEUE_LEN];
+    volatile uint32_t cmd_head, cmd_tail; /* free-running: the interrupt moves tail */
+    volatile uint32_t bells_owed;         /* rejected lines not answered yet */
+    uint32_t bells_paid;
+    uint32_t cmd_dropped;                 /* commands lost: the queue was full */
+    /* the loop's */
     uint32_t ticks;
     uint32_t missed_ticks;
     mps2_lateness_t lateness;
@@ -137,6 +154,7 @@ static void figures(void)
     emit("slcan_overlong", board.reader.stats.overlong);
     emit("slcan_commands", board.lines.commands);
     emit("uart_rx_dropped", mps2_uart_stats()->rx_dropped);
+    emit("commands_dropped", board.cmd_dropped);
     emit("port_queue_overruns", mps2_port_stats()->queue_overruns);
     emit("hal_fifo_overruns", hs->fifo_overruns);
     emit("sensor_seq_gaps", hs->seq_gaps);
@@ -233,25 +251,49 @@ static void board_command(const char *line, uint32_t len)
     }
 }
 
-static void on_line(const char *line, uint32_t len)
+/* The receive interrupt, once per byte. */
+static void on_byte(uint8_t byte)
 {
+    if (!slcan_reader_push(&board.reader, byte))
+        return;
+    const char *line = board.reader.line;
+    const uint32_t len = board.reader.len;
     struct can_frame frame;
     const slcan_status_t st = slcan_decode(line, len, &frame);
     slcan_line_stats_add(&board.lines, st);
-    if (st == SLCAN_OK)
+    if (st == SLCAN_OK) {
         (void)mps2_port_push(&frame);
-    else if (st == SLCAN_COMMAND)
-        board_command(line, len);
-    else
-        put("\a"); /* Lawicel's "error" */
+    } else if (st == SLCAN_COMMAND) {
+        if (board.cmd_tail - board.cmd_head >= CMD_QUEUE_LEN) {
+            board.cmd_dropped++;
+            return;
+        }
+        board_cmd_t *c = &board.cmd[board.cmd_tail % CMD_QUEUE_LEN];
+        c->len = (uint8_t)(len > CMD_TEXT ? CMD_TEXT + 1U : len);
+        for (uint32_t i = 0; i < len && i < CMD_TEXT; i++)
+            c->text[i] = line[i];
+        c->text[len < CMD_TEXT ? len : CMD_TEXT] = '\0';
+        board.cmd_tail++;
+    } else {
+        board.bells_owed++; /* Lawicel's "error", answered from the loop */
+    }
 }
 
-static void read_uart(void)
+/* The commands and BELLs that came, in the loop. */
+static void serve_line(void)
 {
-    uint8_t byte;
-    while (mps2_uart_read(&byte))
-        if (slcan_reader_push(&board.reader, byte))
-            on_line(board.reader.line, board.reader.len);
+    while (board.bells_paid != board.bells_owed) {
+        put("\a");
+        board.bells_paid++;
+    }
+    while (board.cmd_head != board.cmd_tail) {
+        board_cmd_t *c = &board.cmd[board.cmd_head % CMD_QUEUE_LEN];
+        if (c->len > CMD_TEXT)
+            put("\a");
+        else
+            board_command(c->text, c->len);
+        board.cmd_head++;
+    }
 }
 
 /* Sleep until an interrupt (a byte, a SysTick), unless one has come already:
@@ -259,7 +301,7 @@ static void read_uart(void)
 static void idle(void)
 {
     __asm__ volatile("cpsid i" ::: "memory");
-    if (!mps2_uart_rx_waiting())
+    if (board.cmd_head == board.cmd_tail && board.bells_paid == board.bells_owed)
         __asm__ volatile("wfi");
     __asm__ volatile("cpsie i" ::: "memory");
 }
@@ -269,11 +311,11 @@ void board_main(void)
     slcan_reader_init(&board.reader);
     mps2_lateness_init(&board.lateness);
     board.rate_hz = MPS2_TICK_HZ;
-    mps2_uart_init();
+    mps2_uart_init(on_byte);
     power_on(PACED_SENSOR_TIMEOUT_MS);
     mps2_tick_paced(MPS2_TICK_HZ);
     for (;;) {
-        read_uart();
+        serve_line();
         if (!board.lockstep) {
             uint32_t late_clocks;
             const uint32_t due = mps2_tick_take(&late_clocks);

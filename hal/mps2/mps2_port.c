@@ -8,8 +8,8 @@
 typedef struct {
     can_port_t port;
     struct can_frame queue[MPS2_PORT_QUEUE_LEN];
-    uint32_t head, tail; /* free-running; count = tail - head */
-    bool awaiting_sensor; /* a SYNC went out, its SENSOR has not come */
+    volatile uint32_t head, tail; /* free-running: the receive interrupt moves tail, the loop head */
+    volatile bool awaiting_sensor; /* a SYNC went out, its SENSOR has not come */
     mps2_port_stats_t stats;
 } mps2_port_t;
 

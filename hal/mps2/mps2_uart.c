@@ -6,52 +6,32 @@
 #define UART_BAUD 115200U /* what a real adapter's line would run at; qemu ignores it */
 
 typedef struct {
-    volatile uint8_t rx[MPS2_UART_RX_LEN];
-    volatile uint32_t rx_head, rx_tail; /* free-running: the ISR moves tail, the loop head */
+    void (*on_byte)(uint8_t byte);
     mps2_uart_stats_t stats;
 } mps2_uart_t;
 
 static mps2_uart_t uart;
 
-void mps2_uart_init(void)
+void mps2_uart_init(void (*on_byte)(uint8_t byte))
 {
+    uart.on_byte = on_byte;
     UART_BAUDDIV = MPS2_CPU_HZ / UART_BAUD;
     UART_CTRL = UART_CTRL_TXEN | UART_CTRL_RXEN | UART_CTRL_RXINTEN;
     NVIC_ISER0 = 1U << UART0_IRQ_RX;
 }
 
-/* One byte per interrupt: the CMSDK UART holds one received byte. */
 void board_uart_rx(void)
 {
     UART_INTCLEAR = UART_INT_RX;
     while (UART_STATE & UART_STATE_RXFULL) {
-        uint8_t byte = (uint8_t)UART_DATA;
+        const uint8_t byte = (uint8_t)UART_DATA;
         uart.stats.rx_bytes++;
-        if (uart.rx_tail - uart.rx_head >= MPS2_UART_RX_LEN) {
-            uart.stats.rx_dropped++;
-            continue;
-        }
-        uart.rx[uart.rx_tail % MPS2_UART_RX_LEN] = byte;
-        uart.rx_tail++;
+        uart.on_byte(byte);
     }
     if (UART_STATE & UART_STATE_RXOVERRUN) {
         UART_STATE = UART_STATE_RXOVERRUN; /* write 1 to clear */
         uart.stats.rx_dropped++;
     }
-}
-
-bool mps2_uart_rx_waiting(void)
-{
-    return uart.rx_tail != uart.rx_head;
-}
-
-bool mps2_uart_read(uint8_t *byte)
-{
-    if (uart.rx_tail == uart.rx_head)
-        return false;
-    *byte = uart.rx[uart.rx_head % MPS2_UART_RX_LEN];
-    uart.rx_head++;
-    return true;
 }
 
 void mps2_uart_write(const char *text, size_t n)

@@ -1,26 +1,23 @@
-/* mps2_uart.h - the board's serial line: CMSDK APB UART0, received bytes
- * queued by its interrupt, sent bytes written out as the transmitter frees. */
+/* mps2_uart.h - the board's serial line: CMSDK APB UART0. Each received byte
+ * goes to the board's handler from the receive interrupt, as it comes (the
+ * UART holds one byte; qemu delivers the next as soon as it is read, so a
+ * burst must be taken in the interrupt, not queued for the loop); sends wait
+ * for the transmitter. */
 #ifndef MPS2_UART_H
 #define MPS2_UART_H
 
-#include <stdbool.h> /* bool */
 #include <stddef.h>  /* size_t */
 #include <stdint.h>  /* uint8_t, uint32_t */
 
-#define MPS2_UART_RX_LEN 128U /* bytes; a power of two: the loop drains it between ticks */
-
 typedef struct {
     uint32_t rx_bytes;
-    uint32_t rx_dropped; /* bytes lost: the queue was full, or the UART overran */
+    uint32_t rx_dropped; /* bytes lost: the UART overran */
     uint32_t tx_bytes;
 } mps2_uart_stats_t;
 
-void mps2_uart_init(void);
-/* The next received byte; false when none is waiting. */
-bool mps2_uart_read(uint8_t *byte);
-/* True when a received byte is waiting (for the idle loop). */
-bool mps2_uart_rx_waiting(void);
-/* Write n bytes, waiting for the transmitter as needed. */
+/* on_byte runs in the receive interrupt, once per byte. */
+void mps2_uart_init(void (*on_byte)(uint8_t byte));
+/* Write n bytes, waiting for the transmitter as needed (not from an interrupt). */
 void mps2_uart_write(const char *text, size_t n);
 const mps2_uart_stats_t *mps2_uart_stats(void);
 
