@@ -52,9 +52,25 @@
 #define NODES_SENSOR_TIMEOUT_MS 100
 
 /* Open --bus, or say why not (the edge: codes become messages here). */
+/* --rx-loss PCT of a node: the share of good frames its UDP port drops
+ * (can_udp_set_rx_loss), for soaks where the kernel has no netem. */
+static double rx_loss_pct;
+
+static bool parse_rx_loss(const char *cmd, const char *arg)
+{
+    return cli_parse_number(cmd, "--rx-loss", arg, 0.0, 100.0, &rx_loss_pct);
+}
+
 static int open_bus(const char *cmd, can_link_t *link, const char *name)
 {
     can_open_status_t st = can_open(link, name, NULL, cmd);
+    if (st == CAN_OPEN_OK && rx_loss_pct > 0.0) {
+        if (link->spec.kind != CAN_LINK_UDP) {
+            fprintf(stderr, "tensile %s: --rx-loss is for a udp bus only\n", cmd);
+            return -1;
+        }
+        can_udp_set_rx_loss(&link->b.udp, rx_loss_pct * 1e-2, (uint64_t)cmd[0] * 0x100000001ULL);
+    }
     if (st == CAN_OPEN_OK)
         return 0;
     if (st == CAN_OPEN_E_SYS)
@@ -77,6 +93,9 @@ static void print_port_stats(const char *who, const can_link_t *link)
         printf("%s: udp_own_dropped %u\n%s: udp_bad_datagrams %u (not msgpack %u, key %u, type %u, frame %u)\n",
                who, u->own, who, u->not_msgpack + u->bad_key + u->bad_type + u->bad_frame, u->not_msgpack,
                u->bad_key, u->bad_type, u->bad_frame);
+        printf("%s: udp_refused_decode_max %.1f us\n", who, u->refused_max_ns * 1e-3);
+        if (u->rx_lost_by_plan > 0)
+            printf("%s: udp_rx_lost_by_plan %u frames (--rx-loss)\n", who, u->rx_lost_by_plan);
     }
 }
 
@@ -90,8 +109,12 @@ static void print_rt(const char *who, const paced_rt_t *rt)
 static bool pin_cpu(const char *cmd, const char *arg)
 {
     double cpu;
-    if (!cli_parse_number(cmd, "--cpu", arg, 0, 1023, &cpu) || cpu != (int)cpu)
+    if (!cli_parse_number(cmd, "--cpu", arg, 0, 1023, &cpu))
         return false;
+    if (cpu != (int)cpu) {
+        fprintf(stderr, "tensile %s: --cpu wants a whole CPU number from 0 to 1023, got '%s'\n", cmd, arg);
+        return false;
+    }
     int err = paced_pin_cpu((int)cpu);
     if (err != 0) {
         fprintf(stderr, "tensile %s: --cpu %s: %s\n", cmd, arg, strerror(err));
@@ -198,6 +221,7 @@ static void firmware_usage(FILE *out)
             "ticks, sensor-frame latency (SYNC sent to SENSOR received), sequence gaps,\n"
             "the port's counters and the bus load.\n\n"
             "  --bus NAME      socketcan:IFACE, udp, udp6, udp:GROUP[:PORT] (see docs/transports.md)\n"
+            "  --rx-loss PCT   drop PCT %% of the good frames received (udp only: soaks, tests)\n"
             "  --rate HZ       ticks per second of wall time (default 1000: real time);\n"
             "                  each tick is 1 ms of machine time whatever the rate\n"
             "  --stepped       no wall clock: each tick follows the SENSOR frame of the last\n"
@@ -215,17 +239,21 @@ int cli_firmware(int argc, char **argv)
         { "duration", required_argument, NULL, 'd' }, { "no-realtime", no_argument, NULL, 'N' },
         { "bitrate", required_argument, NULL, 'B' },  { "stepped", no_argument, NULL, 'P' },
         { "cpu", required_argument, NULL, 'c' },      { "help", no_argument, NULL, 'h' },
-        { 0, 0, 0, 0 },
+        { "rx-loss", required_argument, NULL, 'L' },  { 0, 0, 0, 0 },
     };
     const char *bus = NULL;
     double rate_hz = 1000.0, duration_s = 0.0, bitrate = 1e6;
     bool realtime = true, stepped = false;
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
     while ((opt = getopt_long(argc, argv, "b:r:d:NB:Pc:h", options, NULL)) != -1) {
         switch (opt) {
         case 'b': bus = optarg; break;
+        case 'L':
+            if (!parse_rx_loss("firmware", optarg))
+                return CLI_EXIT_USAGE;
+            break;
         case 'c':
             if (!pin_cpu("firmware", optarg))
                 return CLI_EXIT_USAGE;
@@ -424,7 +452,7 @@ static void plant_advice(FILE *out, const plant_probe_t *pr, const paced_rt_t *r
 static void plant_usage(FILE *out)
 {
     fprintf(out,
-            "usage: tensile plant --bus NAME [--seed N] [--specimen NAME] [--set KEY=VALUE]...\n"
+            "usage: tensile plant --bus NAME [--seed N] [--specimen NAME] [--method FILE] [--set KEY=VALUE]...\n"
             "                     [--rate HZ | --stepped] [--idle-exit S] [--no-realtime] [--cpu N]\n\n"
             "Runs the plant node (drive, sensors, specimen) on a real bus: one physics step\n"
             "per SYNC, one SENSOR frame back. Before it joins the bus it times a few steps of\n"
@@ -433,9 +461,10 @@ static void plant_usage(FILE *out)
             "of it without SCHED_FIFO). It ends on SIGTERM/SIGINT, or when no SYNC has come\n"
             "for --idle-exit seconds after the first (default 2), and prints its counters and\n"
             "its step times against the tick; far behind the firmware, it says so at once.\n"
-            "Use the same --seed, --specimen and --set as the console.\n\n"
+            "Use the same --seed, --specimen, --method and --set as the console.\n\n"
             "  --rate HZ       the firmware's --rate (default 1000): the tick the plant must keep\n"
-            "  --stepped       the firmware runs --stepped: no deadline, the probe only informs\n");
+            "  --stepped       the firmware runs --stepped: no deadline, the probe only informs\n"
+            "  --rx-loss PCT   drop PCT %% of the good frames received (udp only: soaks, tests)\n");
 }
 
 int cli_plant(int argc, char **argv)
@@ -446,6 +475,8 @@ int cli_plant(int argc, char **argv)
         { "idle-exit", required_argument, NULL, 'i' }, { "no-realtime", no_argument, NULL, 'N' },
         { "cpu", required_argument, NULL, 'c' },       { "rate", required_argument, NULL, 'r' },
         { "stepped", no_argument, NULL, 'P' },         { "help", no_argument, NULL, 'h' },
+        { "rx-loss", required_argument, NULL, 'L' },
+        CLI_OPTION_METHOD,
         { 0, 0, 0, 0 },
     };
     static run_config_t cfg;
@@ -455,9 +486,9 @@ int cli_plant(int argc, char **argv)
     bool realtime = true, stepped = false;
     char err[512];
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
-    while ((opt = getopt_long(argc, argv, "b:s:p:S:i:Nc:r:Ph", options, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "b:s:p:S:M:i:Nc:r:Ph", options, NULL)) != -1) {
         int shared = cli_test_option("plant", opt, optarg, &cfg);
         if (shared < 0)
             return CLI_EXIT_USAGE;
@@ -465,6 +496,10 @@ int cli_plant(int argc, char **argv)
             continue;
         switch (opt) {
         case 'b': bus = optarg; break;
+        case 'L':
+            if (!parse_rx_loss("plant", optarg))
+                return CLI_EXIT_USAGE;
+            break;
         case 'c':
             if (!pin_cpu("plant", optarg))
                 return CLI_EXIT_USAGE;
@@ -665,8 +700,8 @@ static void console_usage(FILE *out)
 {
     fprintf(out,
             "usage: tensile console --bus NAME [--out DIR] [--seed N] [--specimen NAME]\n"
-            "                       [--set KEY=VALUE]... [--max-time S] [--wait S]\n"
-            "                       [--bitrate BPS] [--quiet]\n\n"
+            "                       [--method FILE] [--set KEY=VALUE]... [--max-time S] [--wait S]\n"
+            "                       [--bitrate BPS] [--rx-loss PCT] [--no-plot] [--quiet]\n\n"
             "The operator's node on a real bus: waits for the controller, downloads the\n"
             "parameters by SDO, starts the test, records it and writes into DIR (default\n"
             "out) what `tensile run` writes: curve.csv, results.csv, report.txt and can.log\n"
@@ -676,6 +711,8 @@ static void console_usage(FILE *out)
             "  --max-time S   give up after S seconds of machine time (default 3600)\n"
             "  --wait S       give up when the bus is silent, or the controller has not seen\n"
             "                 its plant, for S seconds (default 10)\n"
+            "  --rx-loss PCT  drop PCT %% of the good frames received (udp only: soaks, tests)\n"
+            "  --no-plot      no report.pdf and plot.png (the report's gnuplot page)\n"
             "exit status: 0 completed, 1 fault or no break, 2 bad usage or input, 3 output error,\n"
             "128 + N stopped by signal N (the crosshead stopped, the files whole)\n");
 }
@@ -688,18 +725,20 @@ int cli_console(int argc, char **argv)
         { "set", required_argument, NULL, 'S' },      { "max-time", required_argument, NULL, 'm' },
         { "wait", required_argument, NULL, 'w' },     { "bitrate", required_argument, NULL, 'B' },
         { "quiet", no_argument, NULL, 'q' },          { "help", no_argument, NULL, 'h' },
+        { "rx-loss", required_argument, NULL, 'L' },  { "no-plot", no_argument, NULL, 'n' },
+        CLI_OPTION_METHOD,
         { 0, 0, 0, 0 },
     };
     static run_config_t cfg;
     run_config_defaults(&cfg);
     const char *bus = NULL, *out_dir = "out";
     double wait_s = 10.0, bitrate = 1e6;
-    bool quiet = false;
+    bool quiet = false, want_plot = true;
     char err[512];
     int opt;
-    optind = 1;
+    optind = 0; /* glibc: 0 resets getopt's state too (1 keeps its place inside an old argv's -abc) */
     opterr = 0;
-    while ((opt = getopt_long(argc, argv, "b:o:s:p:S:m:w:B:qh", options, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "b:o:s:p:S:M:m:w:B:qh", options, NULL)) != -1) {
         int shared = cli_test_option("console", opt, optarg, &cfg);
         if (shared < 0)
             return CLI_EXIT_USAGE;
@@ -707,6 +746,10 @@ int cli_console(int argc, char **argv)
             continue;
         switch (opt) {
         case 'b': bus = optarg; break;
+        case 'L':
+            if (!parse_rx_loss("console", optarg))
+                return CLI_EXIT_USAGE;
+            break;
         case 'o':
             if (!cli_out_dir("console", optarg, &out_dir))
                 return CLI_EXIT_USAGE;
@@ -720,6 +763,7 @@ int cli_console(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             break;
         case 'q': quiet = true; break;
+        case 'n': want_plot = false; break;
         case 'h': console_usage(stdout); return CLI_EXIT_OK;
         default:
             fprintf(stderr, "tensile console: unknown or incomplete option '%s'\n", argv[optind - 1]);
@@ -772,8 +816,10 @@ int cli_console(int argc, char **argv)
     if (open_bus("console", &link, bus) != 0)
         return CLI_EXIT_USAGE;
     static run_output_t files;
-    if (run_output_open(&files, out_dir, s) != 0) {
-        fprintf(stderr, "tensile console: cannot write into %s: %s\n", out_dir, strerror(errno));
+    if (run_output_open(&files, out_dir, s) != 0 || (want_plot && run_output_open_page(&files, out_dir) != 0)) {
+        int saved = errno;
+        run_output_discard(&files);
+        fprintf(stderr, "tensile console: cannot write into %s: %s\n", out_dir, strerror(saved));
         can_close(&link);
         return CLI_EXIT_IO;
     }
@@ -830,6 +876,11 @@ int cli_console(int argc, char **argv)
     if (run_output_finish(&files, &c, s, specimen, (unsigned long long)cfg.seed, machine_s, NULL) != 0) {
         fprintf(stderr, "tensile console: writing into %s failed: %s\n", out_dir, strerror(errno));
         rc = CLI_EXIT_IO;
+    }
+    if (rc == CLI_EXIT_OK && want_plot) { /* report.pdf and plot.png, as tensile run draws them */
+        report_page_render_t drawn = report_page_render(out_dir);
+        if (drawn != REPORT_PAGE_RENDERED && !quiet)
+            fprintf(stderr, "tensile console: %s\n", report_page_render_text(drawn));
     }
     if (!quiet)
         results_write_report(stdout, &c, s, specimen, (unsigned long long)cfg.seed, machine_s, NULL);

@@ -1,7 +1,7 @@
 /* settings.c - parse, check and list every key of a run (see settings.h). */
 #include "settings.h"
 #include <errno.h>             /* errno */
-#include <math.h>              /* llround, isfinite */
+#include <math.h>              /* round, isfinite */
 #include <stdlib.h>            /* strtod */
 #include <string.h>            /* strchr, strlen */
 #include "firmware/analysis.h" /* analysis_window_check */
@@ -86,10 +86,12 @@ int settings_assign(settings_t *s, const char *assignment, char *err, size_t err
     }
     if (pid != PARAM_COUNT) {
         const param_desc_t *d = &param_table[pid];
-        char lo[32], hi[32];
         double stored = v * d->scale;
-        double rounded = (double)llround(stored);
-        if (stored < d->min - 0.5 || stored > d->max + 0.5) {
+        /* The range holds the value as stored, after rounding: max + 0.5
+         * passed a check of the unrounded value and was stored as max + 1. */
+        double rounded = round(stored);
+        if (rounded < d->min || rounded > d->max) {
+            char lo[32], hi[32];
             snprintf(err, err_len, "%s: %s%s%s is outside %s..%s%s%s", key, text, unit_gap(d->unit), d->unit,
                      fmt_user(lo, sizeof lo, d->min, d->scale), fmt_user(hi, sizeof hi, d->max, d->scale),
                      unit_gap(d->unit), d->unit);
@@ -102,6 +104,7 @@ int settings_assign(settings_t *s, const char *assignment, char *err, size_t err
         }
         s->fw[pid] = (int32_t)rounded;
         s->fw_set[pid] = true;
+        s->fw_from_method[pid] = false;
     } else {
         const hparam_desc_t *d = &hparam_table[hid];
         if (v < d->min || v > d->max) {
@@ -111,6 +114,27 @@ int settings_assign(settings_t *s, const char *assignment, char *err, size_t err
         }
         s->hp.v[hid] = v;
         s->hp_set[hid] = true;
+        s->hp_from_method[hid] = false;
+    }
+    return 0;
+}
+
+int settings_value_text(const settings_t *s, const char *key, char *buf, size_t n)
+{
+    param_id_t pid = param_find_key(key);
+    if (pid != PARAM_COUNT) {
+        fmt_user(buf, n, s->fw[pid], param_table[pid].scale);
+        return 0;
+    }
+    hparam_id_t hid = hparam_find(key);
+    if (hid == HPARAM_COUNT)
+        return -1;
+    /* the shortest of %.15g..%.17g that strtod reads back to the same double */
+    double v = s->hp.v[hid];
+    for (int digits = 15; digits <= 17; digits++) {
+        snprintf(buf, n, "%.*g", digits, v);
+        if (strtod(buf, NULL) == v)
+            break;
     }
     return 0;
 }
