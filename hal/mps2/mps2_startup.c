@@ -39,12 +39,21 @@ __attribute__((section(".vectors"), used)) static void (*const vectors[17])(void
     board_uart_rx, /* IRQ 0: UART0 receive */
 };
 
+/* Words from the linker's symbol a to b: the symbols are addresses, not
+ * objects, so they are counted as numbers (C compares pointers only within
+ * one object). */
+static uint32_t words(const uint32_t *a, const uint32_t *b)
+{
+    return (uint32_t)(((uintptr_t)b - (uintptr_t)a) / sizeof(uint32_t));
+}
+
 void board_reset(void)
 {
-    for (uint32_t *src = _data_load, *dst = _data_start; dst < _data_end;)
-        *dst++ = *src++;
-    for (uint32_t *p = _bss_start; p < _bss_end;)
-        *p++ = 0;
+    const uint32_t data_words = words(_data_start, _data_end), bss_words = words(_bss_start, _bss_end);
+    for (uint32_t i = 0; i < data_words; i++)
+        _data_start[i] = _data_load[i];
+    for (uint32_t i = 0; i < bss_words; i++)
+        _bss_start[i] = 0;
     /* Paint up to a little below where this function stands: its own frame
      * and the return address must survive. */
     uintptr_t sp;
@@ -57,10 +66,11 @@ void board_reset(void)
 
 uint32_t mps2_stack_high_water(void)
 {
-    const uint32_t *p = _stack_bottom;
-    while (p < _stack_top && *p == MPS2_STACK_PAINT)
-        p++;
-    return (uint32_t)((uintptr_t)_stack_top - (uintptr_t)p);
+    const uint32_t n = words(_stack_bottom, _stack_top);
+    uint32_t untouched = 0;
+    while (untouched < n && _stack_bottom[untouched] == MPS2_STACK_PAINT)
+        untouched++;
+    return (n - untouched) * (uint32_t)sizeof(uint32_t);
 }
 
 uint32_t mps2_stack_size(void)
