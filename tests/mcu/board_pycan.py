@@ -9,7 +9,7 @@ of the project's code: it is python-can 4.x (Debian's python3-can) with its
   1. corrupted SLCAN lines (bad hex, a wrong length, dlc 9, an id above 29
      bits, a line cut in half, an overlong line) written raw: the board must
      count each one and keep ticking (its "#s" figures, docs/mcu.md);
-  2. a python-can slcan bus reads the board's heartbeat (0x701), STATUS
+  2. at 100 ticks a second ("#r100"), a python-can slcan bus reads the board's heartbeat (0x701), STATUS
      (0x181), telemetry (0x281, 0x381) and SYNC (0x080);
   3. commands: an SDO download and upload of speed_mm_per_min (0x2001,
      um/min), answered on 0x581; NMT stop and start, seen in the heartbeat.
@@ -58,6 +58,10 @@ def main() -> int:
         port.write(b"".join(line + b"\r" for line in BAD_LINES))
         time.sleep(0.2)
         after = figures(port)
+        # 100 ticks a second: the board's frames (some 1 300 a second at 1 kHz)
+        # would outrun python-can's one-message-a-call reader on a loaded
+        # machine, and its answers would wait behind them.
+        port.write(b"#r100\r")
     rejected = after["slcan_rejected"] - before["slcan_rejected"]
     expect(rejected == len(BAD_LINES), f"the board rejected and counted all {len(BAD_LINES)} corrupted lines "
            f"(hex {after['slcan_bad_hex']}, length {after['slcan_bad_length']}, dlc {after['slcan_bad_dlc']}, "
@@ -68,7 +72,7 @@ def main() -> int:
     bus = can.Bus(interface="slcan", channel=pty, ttyBaudrate=115200, sleep_after_open=0)
     try:
         seen, heartbeat = {}, None
-        end = time.time() + 1.5
+        end = time.time() + 2
         while time.time() < end:
             msg = bus.recv(0.1)
             if msg is None:
@@ -78,12 +82,12 @@ def main() -> int:
                 heartbeat = msg.data[0]
         for ident, name in ((0x701, "heartbeat"), (0x181, "STATUS"), (0x281, "TELEM_FORCE"),
                             (0x381, "TELEM_MOTION"), (0x080, "SYNC")):
-            expect(seen.get(ident, 0) > 0, f"{name} 0x{ident:03X} from the board ({seen.get(ident, 0)} in 1.5 s)")
+            expect(seen.get(ident, 0) > 0, f"{name} 0x{ident:03X} from the board ({seen.get(ident, 0)} in 2 s)")
         expect(heartbeat in (5, 127), f"heartbeat NMT state {heartbeat} (operational or pre-operational)")
 
         def sdo(data: bytes) -> bytes:
             bus.send(can.Message(arbitration_id=0x601, data=data, is_extended_id=False))
-            end = time.time() + 2
+            end = time.time() + 5
             while time.time() < end:
                 msg = bus.recv(0.1)
                 if msg is not None and msg.arbitration_id == 0x581:
@@ -100,7 +104,7 @@ def main() -> int:
         def heartbeat_after(command: int, want: int) -> list:
             """The heartbeat states seen until one says want (2 s at most)."""
             bus.send(can.Message(arbitration_id=0x000, data=[command, 0x01], is_extended_id=False))
-            states, end = [], time.time() + 2
+            states, end = [], time.time() + 5
             while time.time() < end and (not states or states[-1] != want):
                 msg = bus.recv(0.1)
                 if msg is not None and msg.arbitration_id == 0x701:
