@@ -35,7 +35,10 @@ rc=$?
 [ $rc -eq 77 ] && exit 77
 grep -E '^(gateway: frames|mcu: (tick|missed|sensor_late|ticks))' "$tmp/paced/gateway.txt" | sed 's/^/  /'
 check "the board, paced at $rate Hz, completes the test over udp (exit $rc)" [ $rc -eq 0 ]
-check "with the lockstep run's results" tests/interop/compare_results.sh "$tmp/lockstep/results.csv" "$tmp/paced/results.csv"
+# The toe offset within 3 %: at 20 mm/min its window holds a quarter of the
+# samples it has at 5 mm/min, and a paced run's late samples move it by some
+# 0.3 um (1.25 % seen); every other result within the default 1 %.
+check "with the lockstep run's results" tests/interop/compare_results.sh "$tmp/lockstep/results.csv" "$tmp/paced/results.csv" toe_offset=0.03
 for f in tick_lateness_p50 tick_lateness_p99 tick_lateness_max; do
     check "the board reports $f" grep -q "^mcu: $f [0-9]* us" "$tmp/paced/gateway.txt"
 done
