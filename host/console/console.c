@@ -11,16 +11,14 @@
  * sent again every SDO_RETRY_SYNCS within the timeout. */
 #define SDO_RETRY_SYNCS 25U
 #define START_TIMEOUT_SYNCS 100U
+/* START refused because the crosshead is not at rest yet: again after 20 ms,
+ * ten times at most (the controller wants 10 ms of still samples). */
+#define START_MOVING_WAIT_SYNCS 20U
+#define START_MOVING_TRIES 10U
 /* Back in IDLE with a result frame missing (lost on the bus): ask for the set
  * again (PROTO_CMD_RESULTS) every RESULTS_RETRY_SYNCS, RESULTS_TRIES times. */
 #define RESULTS_RETRY_SYNCS 100U
 #define RESULTS_TRIES 5U
-/* A START refused because the crosshead still moves (refused_moving: the
- * controller wants ten still samples, which a plant that has just joined
- * has not sent yet) is sent again every START_MOVING_RETRY_SYNCS, that many
- * times, before the refusal ends the run. */
-#define START_MOVING_RETRY_SYNCS 50U
-#define START_MOVING_TRIES 20U
 #define BOOT_TIMEOUT_SYNCS 2000U
 #define PLANT_WAIT_SYNCS 2000U
 
@@ -237,11 +235,12 @@ static void on_refusal(console_t *c, const proto_emcy_t *m)
     c->last_refusal = *m;
     if (c->phase != CONSOLE_START || !c->start_sent || m->value != PROTO_CMD_START)
         return;
-    if (proto_emcy_refusal(m->code) == PROTO_REFUSED_MOVING && c->start_moving_retries < START_MOVING_TRIES) {
-        c->start_moving_retries++;
-        c->start_sent = false; /* again once it may have come to rest */
-        c->start_not_before = c->syncs + START_MOVING_RETRY_SYNCS;
-        c->phase_since = c->syncs;
+    /* Moving: a plant that has just come (or a crosshead that coasts) has too
+     * few still samples yet; START again a little later, a few times. */
+    if (proto_emcy_refusal(m->code) == PROTO_REFUSED_MOVING && c->start_retries < START_MOVING_TRIES) {
+        c->start_retries++;
+        c->start_sent = false;
+        c->start_not_before = c->syncs + START_MOVING_WAIT_SYNCS;
         return;
     }
     char msg[240];
