@@ -14,6 +14,9 @@
 # Prints what breaks a rule, file and line, and exits 1; quiet on success but
 # for one line.
 set -u
+# host/series (test series, statistics, calibration) runs each test as its own
+# `tensile run` process, so it needs the keys and materials (host/common/,
+# host/specimen/) but never the machine itself (no plant, console, lockstep).
 # FOLDER: what it may include besides itself. A folder ending in / is any
 # file in it; anything else is one file.
 rules='
@@ -27,7 +30,8 @@ host/specimen: lib/ proto/ firmware/ dem_core/ host/common/
 host/plant: lib/ proto/ hal/ firmware/ dem_core/ host/common/ host/specimen/
 host/console: lib/ proto/ hal/ firmware/ host/common/
 host/lockstep: lib/ proto/ hal/ firmware/ dem_core/ host/common/ host/specimen/ host/plant/ host/console/
-host/cli: lib/ proto/ hal/ firmware/ dem_core/ host/common/ host/specimen/ host/plant/ host/console/ host/lockstep/
+host/series: lib/ proto/ firmware/ dem_core/ host/common/ host/specimen/
+host/cli: lib/ proto/ hal/ firmware/ dem_core/ host/common/ host/specimen/ host/plant/ host/console/ host/lockstep/ host/series/
 '
 ROOT=${LAYERS_ROOT:-.}
 tmp_bad=$(mktemp)

@@ -19,6 +19,9 @@ int cli_run(int argc, char **argv);
 int cli_params(int argc, char **argv);
 int cli_eds(int argc, char **argv);
 int cli_method(int argc, char **argv);
+/* host/cli/cli_series.c, cli_calibrate.c: test series and calibration (docs/series.md) */
+int cli_series(int argc, char **argv);
+int cli_calibrate(int argc, char **argv);
 /* host/cli/cli_nodes.c: each node as its own process on a real bus */
 int cli_firmware(int argc, char **argv);
 int cli_plant(int argc, char **argv);

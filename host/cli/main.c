@@ -17,6 +17,8 @@ static const subcommand_t subcommands[] = {
     { "run", cli_run, "run a complete virtual tensile test (controller + plant + console, lockstep)" },
     { "params", cli_params, "list every KEY of --set with unit, default and range" },
     { "method", cli_method, "save a test method file (tensile method save FILE); --method FILE loads one" },
+    { "series", cli_series, "a test series from a plan file (-j N, --emit gnu-parallel|slurm): summary, ANOVA" },
+    { "calibrate", cli_calibrate, "find the DEM micro-parameters for a target modulus and strength: a material file" },
     { "eds", cli_eds, "the controller's object dictionary as an EDS file (CiA 306) for CANopen tools" },
     { "firmware", cli_firmware, "the controller as its own node on a real bus (--bus), paced on the wall clock" },
     { "plant", cli_plant, "the plant (drive, sensors, specimen) as its own node on a real bus" },

@@ -1,7 +1,10 @@
-/* csvio.c - CSV rows out through libcsv (see csvio.h). */
+/* csvio.c - CSV rows out and in through libcsv (see csvio.h). */
 #include "csvio.h"
 #include <csv.h>    /* csv_fwrite: quoting and escaping of a field */
-#include <string.h> /* strpbrk, strlen */
+#include <errno.h>    /* errno */
+#include <stdlib.h>   /* malloc, free */
+#include <string.h>   /* strpbrk, strlen, memcpy, strerror */
+#include <sys/stat.h> /* fstat */
 
 void csv_out_init(csv_out_t *w, FILE *fp)
 {
@@ -42,4 +45,112 @@ void csv_out_end_row(csv_out_t *w)
 {
     fputc('\n', w->fp);
     w->fields_in_row = 0;
+}
+
+/* The reader: fields of the row being parsed, copied out of libcsv's buffer. */
+typedef struct {
+    const char *path;
+    csv_in_row_fn row;
+    void *ctx;
+    char *fields[CSV_IN_MAX_FIELDS];
+    int n;
+    long line;
+    int failed;
+    char *err;
+    size_t err_len;
+} csv_in_t;
+
+static void in_field(void *data, size_t len, void *ctx)
+{
+    csv_in_t *r = ctx;
+    if (r->failed)
+        return;
+    if (r->n == CSV_IN_MAX_FIELDS) {
+        snprintf(r->err, r->err_len, "%s line %ld: more than %d fields", r->path, r->line, CSV_IN_MAX_FIELDS);
+        r->failed = 1;
+        return;
+    }
+    char *copy = malloc(len + 1);
+    if (copy == NULL) {
+        snprintf(r->err, r->err_len, "%s: out of memory", r->path);
+        r->failed = 1;
+        return;
+    }
+    memcpy(copy, data, len);
+    copy[len] = '\0';
+    r->fields[r->n++] = copy;
+}
+
+static void in_free_fields(csv_in_t *r)
+{
+    for (int i = 0; i < r->n; i++)
+        free(r->fields[i]);
+    r->n = 0;
+}
+
+static void in_row(int terminator, void *ctx)
+{
+    csv_in_t *r = ctx;
+    (void)terminator;
+    if (!r->failed && r->row(r->ctx, r->line, r->fields, r->n, r->err, r->err_len) != 0)
+        r->failed = 1;
+    in_free_fields(r);
+}
+
+int csv_in_read(const char *path, size_t max_bytes, csv_in_row_fn row, void *ctx, char *err, size_t err_len)
+{
+    FILE *fp = fopen(path, "r");
+    struct stat st;
+    if (fp == NULL || fstat(fileno(fp), &st) != 0 || S_ISDIR(st.st_mode)) {
+        snprintf(err, err_len, "%s: %s", path, fp == NULL ? strerror(errno) : "is a directory");
+        if (fp)
+            fclose(fp);
+        return -1;
+    }
+    csv_in_t r = { .path = path, .row = row, .ctx = ctx, .err = err, .err_len = err_len };
+    struct csv_parser p;
+    csv_init(&p, CSV_STRICT | CSV_APPEND_NULL | CSV_STRICT_FINI);
+    char line[CSV_IN_MAX_LINE + 1];
+    size_t total = 0;
+    for (int c = 0; !r.failed && c != EOF;) {
+        size_t n = 0;
+        while ((c = getc(fp)) != EOF) {
+            if (c == '\0' || n == CSV_IN_MAX_LINE) {
+                snprintf(err, err_len, "%s line %ld: %s", path, r.line + 1,
+                         c == '\0' ? "a NUL byte (not a text file?)" : "longer than 4096 bytes");
+                r.failed = 1;
+                break;
+            }
+            line[n++] = (char)c;
+            if (c == '\n')
+                break;
+        }
+        if (r.failed || n == 0)
+            break;
+        total += n;
+        r.line++;
+        if (total > max_bytes) {
+            snprintf(err, err_len, "%s line %ld: the file is over %zu bytes", path, r.line, max_bytes);
+            r.failed = 1;
+            break;
+        }
+        if (line[0] == '#')
+            continue;
+        if (csv_parse(&p, line, n, in_field, in_row, &r) != n && !r.failed) {
+            snprintf(err, err_len, "%s line %ld: %s", path, r.line, csv_strerror(csv_error(&p)));
+            r.failed = 1;
+        }
+    }
+    if (!r.failed && ferror(fp)) {
+        snprintf(err, err_len, "%s: %s", path, strerror(errno));
+        r.failed = 1;
+    }
+    if (!r.failed && csv_fini(&p, in_field, in_row, &r) != 0) {
+        snprintf(err, err_len, "%s line %ld: %s", path, r.line, csv_strerror(csv_error(&p)));
+        r.failed = 1;
+    }
+    in_free_fields(&r);
+    csv_free(&p);
+    fclose(fp);
+    return r.failed ? -1 : 0;
 }

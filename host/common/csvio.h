@@ -1,8 +1,9 @@
-/* csvio.h - CSV rows out through libcsv (RFC 4180 quoting), numbers unquoted. */
+/* csvio.h - CSV rows out and in through libcsv (RFC 4180 quoting), numbers unquoted. */
 #ifndef CSVIO_H
 #define CSVIO_H
 
-#include <stdio.h> /* FILE */
+#include <stddef.h> /* size_t */
+#include <stdio.h>  /* FILE */
 
 typedef struct {
     FILE *fp;
@@ -20,3 +21,14 @@ void csv_out_empty(csv_out_t *w);
 void csv_out_end_row(csv_out_t *w);
 
 #endif /* CSVIO_H */
+
+/* CSV rows in, through libcsv: a whole file, one row at a time, with the line
+ * it ends on. Lines of at most CSV_IN_MAX_LINE bytes, files of at most
+ * max_bytes, rows of at most CSV_IN_MAX_FIELDS fields; lines starting with
+ * '#' are comments. row() returns 0 to go on, or -1 with its message (which
+ * should name the file and line) in err: the read stops there. 0, or -1 with
+ * "FILE line N: what" (or row's message) in err. */
+#define CSV_IN_MAX_LINE 4096
+#define CSV_IN_MAX_FIELDS 64
+typedef int (*csv_in_row_fn)(void *ctx, long line, char **fields, int nfields, char *err, size_t err_len);
+int csv_in_read(const char *path, size_t max_bytes, csv_in_row_fn row, void *ctx, char *err, size_t err_len);

@@ -5,6 +5,7 @@
 #include "specimen_csv.h"       /* specimen_csv_create */
 #include "specimen_dem.h"       /* specimen_dem_create, specimen_dem_preset_apply */
 #include "specimen_elastic.h"   /* specimen_elastic_create */
+#include "specimen_material.h"  /* material_apply: a preset or a material file */
 
 const char specimen_default_name[] = "dem";
 
@@ -12,10 +13,10 @@ specimen_t *specimen_create(const char *name, const settings_t *s, uint64_t seed
 {
     dumbbell_t g = settings_geometry(s);
     if (strcmp(name, "dem") == 0 || strncmp(name, "dem:", 4) == 0) {
-        /* the preset first, then every key the user set on top of it */
+        /* the preset (or material file) first, then every key the user set on top of it */
         const char *preset = name[3] == ':' ? name + 4 : "";
         hparams_t hp = s->hp;
-        if (specimen_dem_preset_apply(preset, &hp, s->hp_set, err, err_len) != 0)
+        if (material_apply(preset, &hp, s->hp_set, err, err_len) != 0)
             return NULL;
         return specimen_dem_create("", &g, &hp, seed, err, err_len); /* the preset is in hp */
     }
@@ -24,6 +25,6 @@ specimen_t *specimen_create(const char *name, const settings_t *s, uint64_t seed
                                        s->hp.v[HPARAM_SPECIMEN_STRENGTH_MPA] * 1e6, err, err_len);
     if (strncmp(name, "csv:", 4) == 0)
         return specimen_csv_create(name + 4, err, err_len);
-    snprintf(err, err_len, "unknown specimen '%s' (known: dem, dem:PRESET, elastic, csv:FILE)", name);
+    snprintf(err, err_len, "unknown specimen '%s' (known: dem, dem:PRESET, dem:MATERIAL_FILE, elastic, csv:FILE)", name);
     return NULL;
 }
