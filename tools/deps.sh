@@ -19,6 +19,7 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #   lammps: the reference code beside the DEM in make bench (tools/bench_lammps.sh)
 #   clang + libclang-rt-dev: the fuzz targets (fuzz/, libFuzzer) in make fuzz and make test
 #   cppcheck: the static analysis in make test (tools/cppcheck.sh, docs/lint.md)
+#   parallel: GNU parallel runs a series' emitted job list (tests/integration/test_series.sh, docs/series.md)
 #   gcc-aarch64-linux-gnu + libc6-dev-arm64-cross (only recommended by the
 #     compiler) + qemu-user + the arm64 runtime libraries: the aarch64 build
 #     (tools/cross.mk) run under qemu-aarch64 (tests/cross/). The libraries
@@ -27,7 +28,7 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #     libc6:arm64 must have the native libc6's version, so apt may upgrade the
 #     native libc6 with it (a stable update); libgomp1 is for -fopenmp.
 optional="gcc-arm-none-eabi libnewlib-arm-none-eabi gnuplot-nox poppler-utils valgrind can-utils
-          user-mode-linux busybox-static python3-can python3-msgpack python3-canmatrix lammps clang libclang-rt-dev cppcheck
+          user-mode-linux busybox-static python3-can python3-msgpack python3-canmatrix lammps clang libclang-rt-dev cppcheck parallel
           gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libc6:arm64 libcmocka0:arm64
           libcsv3:arm64 libmsgpackc2:arm64 libgomp1:arm64"
 if [ "${TENSILE_DEPS:-all}" = all ]; then

@@ -125,6 +125,13 @@ static int make_one(const plan_t *p, const char *series_dir, series_job_t *j, ch
         arg(&b, "%s", max_time, "", err, err_len) || arg(&b, "%s", "--quiet", "", err, err_len) ||
         arg(&b, "%s", "--no-plot", "", err, err_len))
         return -1;
+    /* one DEM thread per specimen: the series runs specimens side by side
+     * instead (any thread count gives the same bits), unless the plan says */
+    bool threads_set = false;
+    for (size_t i = 0; i < nkv; i++)
+        threads_set = threads_set || strcmp(kv[i]->key, "dem_threads") == 0;
+    if (!threads_set && add_set(&b, "dem_threads", "1", err, err_len) != 0)
+        return -1;
     for (size_t i = 0; i < nkv; i++) {
         char a[PLAN_NAME_MAX + PLAN_VALUE_MAX + 2];
         snprintf(a, sizeof a, "%s=%s", kv[i]->key, kv[i]->value);

@@ -341,8 +341,9 @@ static int parse_line(plan_t *p, char *line, int line_no, char *err, size_t err_
 }
 
 /* What only the whole file can say: the design fits the factors. */
-static int check_whole(const plan_t *p, char *err, size_t err_len)
+static int check_whole(const plan_t *p, int *line, char *err, size_t err_len)
 {
+    *line = 0;
     if (p->design == PLAN_DESIGN_FULL)
         return 0;
     const int cols = p->design == PLAN_DESIGN_L4 ? 3 : 4, levels = p->design == PLAN_DESIGN_L4 ? 2 : 3;
@@ -353,8 +354,9 @@ static int check_whole(const plan_t *p, char *err, size_t err_len)
     }
     for (int f = 0; f < p->factors; f++)
         if (p->factor[f].levels != levels) {
-            snprintf(err, err_len, "line %d: design %s needs %d levels per factor; %s has %d", p->factor[f].line,
-                     plan_design_name(p->design), levels, p->factor[f].name, p->factor[f].levels);
+            *line = p->factor[f].line;
+            snprintf(err, err_len, "design %s needs %d levels per factor; %s has %d", plan_design_name(p->design),
+                     levels, p->factor[f].name, p->factor[f].levels);
             return -1;
         }
     return 0;
@@ -406,8 +408,12 @@ int plan_load(plan_t *p, const char *path, char *err, size_t err_len)
         rc = -1;
     }
     fclose(fp);
-    if (rc == 0 && check_whole(p, why, sizeof why) != 0) {
-        snprintf(err, err_len, "%s: %s", path, why);
+    int at = 0;
+    if (rc == 0 && check_whole(p, &at, why, sizeof why) != 0) {
+        if (at > 0)
+            snprintf(err, err_len, "%s:%d: %s", path, at, why);
+        else
+            snprintf(err, err_len, "%s: %s", path, why);
         rc = -1;
     }
     if (rc == 0 && p->responses == 0) {

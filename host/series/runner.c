@@ -1,5 +1,6 @@
 /* runner.c - fork/exec of the jobs, N at a time, resumable (see runner.h). */
 #include "runner.h"
+#include <dirent.h>     /* opendir, readdir */
 #include <errno.h>      /* errno, EINTR */
 #include <fcntl.h>      /* open */
 #include <stdio.h>      /* snprintf, rename */
@@ -26,12 +27,38 @@ bool runner_job_done(const char *dir)
     return stat(dir, &st) == 0 && S_ISDIR(st.st_mode);
 }
 
+/* What a stopped run left in DIR.part (its files, its vtk/ snapshots): gone
+ * before the rerun, so that a finished directory holds one run's files only. */
+static void clear_part(const char *part, int depth)
+{
+    DIR *d = opendir(part);
+    if (d == NULL)
+        return;
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        char path[4400];
+        snprintf(path, sizeof path, "%s/%s", part, e->d_name);
+        struct stat st;
+        if (lstat(path, &st) != 0)
+            continue;
+        if (S_ISDIR(st.st_mode) && depth == 0) {
+            clear_part(path, 1);
+            rmdir(path);
+        } else if (!S_ISDIR(st.st_mode)) {
+            unlink(path);
+        }
+    }
+    closedir(d);
+}
+
 /* The child: its output into DIR.part/run.log, then the program. */
 static pid_t start(const char *exe, const runner_job_t *job, char *err, size_t err_len)
 {
     char part[4200], log[4300];
     snprintf(part, sizeof part, "%s.part", job->dir);
     snprintf(log, sizeof log, "%s/run.log", part);
+    clear_part(part, 0);
     if (make_dirs(part) != 0) {
         snprintf(err, err_len, "%.400s: %s", part, strerror(errno));
         return -1;

@@ -91,8 +91,9 @@ static int write_script(const plan_t *p, const char *dir, const series_job_t *jo
     if (first)
         fprintf(o, " 0 notitle");
     fprintf(o, "\nset output groups_out\nset multiplot layout 1,%d\nunset key\nset style fill solid 0.4\n"
-               "set boxwidth 0.6\nset xtics rotate by -30\nset xlabel 'group'\nset yrange [0:*]\n",
-            p->responses);
+               "set boxwidth 0.6\nset xtics rotate by -30\nset xlabel 'group'\nset yrange [0:*]\n"
+               "set xrange [-0.6:%.1f]\n",
+            p->responses, (double)plan_groups(p) - 0.4);
     for (int k = 0; k < p->responses; k++) {
         fprintf(o, "set title '%s: mean +/- sd'\nset ylabel '%s (%s)'\n"
                    "plot 'groups.csv' skip 1 using 1:%d:%d:xtic(2) with boxerrorbars lc %d\n",
