@@ -20,6 +20,8 @@ command -v stdbuf >/dev/null 2>&1 && lb="stdbuf -oL"
 for b in "$@"; do { $lb "$b" || echo "bench: FAILED $b"; } | tee -a "$tmp/bench.out"; done
 # LAMMPS on the same machine in the same run (skipped where it is missing).
 "$(dirname "$0")/bench_lammps.sh" "$tmp/bench.out" || echo "bench: FAILED tools/bench_lammps.sh"
+# A test series on one and on two cores (docs/series.md).
+"$(dirname "$0")/bench_series.sh" || echo "bench: FAILED tools/bench_series.sh"
 if ! command -v valgrind >/dev/null 2>&1; then
     echo "bench: SKIP instruction counts: valgrind not installed (apt-get install valgrind)"
     exit 0

@@ -4,6 +4,7 @@
 #include <errno.h>                           /* errno */
 #include <getopt.h>                          /* getopt_long */
 #include <libgen.h>                          /* dirname, basename */
+#include <math.h>                            /* isnan */
 #include <stdio.h>                           /* fprintf */
 #include <string.h>                          /* strcmp */
 #include <time.h>                            /* clock_gettime */
@@ -76,7 +77,10 @@ static int write_log(const char *work, const calibrate_config_t *c, const calibr
                              s->strength_mpa, s->strength_sd, 100.0 * (s->modulus_mpa / c->modulus_mpa - 1.0),
                              100.0 * (s->strength_mpa / c->strength_mpa - 1.0) };
         for (size_t k = 0; k < sizeof v / sizeof v[0]; k++)
-            csv_out_num(&w, "%.9g", v[k]);
+            if (isnan(v[k])) /* the sd of one seed */
+                csv_out_empty(&w);
+            else
+                csv_out_num(&w, "%.9g", v[k]);
         csv_out_end_row(&w);
     }
     return outfile_commit(&f);
