@@ -198,7 +198,11 @@ static void write_response(sinks_t *s, const plan_t *p, const series_job_t *jobs
         plan_group_levels(p, gi, level);
         char gname[512];
         jobs_group_name(p, level, gname, sizeof gname);
-        say(s, "  %-22s %4zu %12.5g %12.5g %12.5g %12.5g\n", gname, m, st.mean, st.sd, st.min, st.max);
+        char num[4][32];
+        const double shown[4] = { st.mean, st.sd, st.min, st.max };
+        for (int q = 0; q < 4; q++)
+            snprintf(num[q], sizeof num[q], isnan(shown[q]) ? "-" : "%.5g", shown[q]);
+        say(s, "  %-22s %4zu %12s %12s %12s %12s\n", gname, m, num[0], num[1], num[2], num[3]);
         csv_out_text(&s->summary, name);
         csv_out_text(&s->summary, unit);
         csv_out_text(&s->summary, gname);
