@@ -44,18 +44,19 @@ int dem_specimen_preset(const char *name, dem_specimen_config_t *c, char *err, s
     p.model.strength_cov = 0.2;
     if (name == NULL || name[0] == '\0' || strcmp(name, "default") == 0 ||
         strcmp(name, "fresh") == 0 || strcmp(name, "dry") == 0) {
-        /* Calibrated to the paper's measured averages (docs/dem.md,
-         * "Calibration"): model 1's springs and bonds scaled so that this packing
-         * has the measured modulus and strength: fresh pith 60 MPa and 1.09 MPa
-         * (the default), dry 120 MPa and 0.86 MPa. The modulus goes with kn at a
-         * fixed ks/kn, the strength with the bond strengths at a fixed ratio;
-         * model 1 here gives 2585 MPa and 113.9 N (means of seeds 1-8). */
+        /* Calibrated to the paper's measured averages through the whole machine
+         * (docs/series.md, "Calibration"): `tensile calibrate --material fresh`
+         * and `--material dry` found kn (ks in its ratio 0.657) and the bond
+         * strengths for which the firmware's modulus and tensile strength,
+         * means of seeds 1-8, are the fresh pith's 60 MPa and 1.09 MPa (the
+         * default) and the dry pith's 120 MPa and 0.86 MPa; four digits kept.
+         * The material itself is about 1.23 times less stiff than the machine
+         * reads: the dumb-bell's wide ends stretch less than its neck. */
         int dry = name != NULL && strcmp(name, "dry") == 0;
-        /* 1.5e6 x 60 / 2585 and 10 x 10.9 / 113.9, rounded (dry: 120 MPa, 8.6 N). */
-        p.model.kn_n_per_m = dry ? 7.0e4 : 3.5e4;
-        p.model.ks_n_per_m = dry ? 4.6e4 : 2.3e4;
-        p.model.nbond_n = dry ? 0.76 : 0.96;
-        p.model.sbond_n = dry ? 0.76 : 0.96;
+        p.model.kn_n_per_m = dry ? 5.696e4 : 2.837e4;
+        p.model.ks_n_per_m = dry ? 3.743e4 : 1.864e4;
+        p.model.nbond_n = dry ? 0.7640 : 0.9654;
+        p.model.sbond_n = dry ? 0.7640 : 0.9654;
         /* The parallel-bond option, per area of a mean sphere's disc (6.8e-7 m2):
          * the same stiffness and strength, rounded (not calibrated on its own). */
         p.model.pb_kn_pa_per_m = dry ? 1.0e11 : 5.0e10;

@@ -112,7 +112,9 @@ static void model1_peak_is_the_papers_and_the_curve_has_its_shape(void **state)
 
 /* Quasi-static: the kinetic energy is a tiny share of the strain energy, and
  * halving the mass scaling S (sqrt 2 more steps per ms) moves the peak < 2 %.
- * The default preset is also the paper's fresh pith: 60 MPa, 1.09 MPa. */
+ * The default preset is the paper's fresh pith, 60 MPa and 1.09 MPa as the whole
+ * machine measures them (docs/series.md): the material itself is 48.6 MPa (the
+ * dumb-bell's wide ends stretch less than its neck: the machine reads 1.23x). */
 static void halving_the_mass_scaling_keeps_the_peak(void **state)
 {
     (void)state;
@@ -138,7 +140,7 @@ static void halving_the_mass_scaling_keeps_the_peak(void **state)
             double strength = a.st.peak_force_n / dumbbell_neck_area(&g);
             print_message("default: E %.1f MPa, strength %.3f MPa\n", a.modulus_pa * 1e-6,
                           strength * 1e-6);
-            assert_true(fabs(a.modulus_pa - 60e6) < 0.1 * 60e6);
+            assert_true(fabs(a.modulus_pa - 48.6e6) < 0.1 * 48.6e6);
             assert_true(fabs(strength - 1.09e6) < 0.15 * 1.09e6);
         }
     }

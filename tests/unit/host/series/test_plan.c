@@ -98,8 +98,8 @@ static void test_jobs_have_seeds_keys_and_scatter(void **state)
     /* the dry preset's kn and ks, both times the drawn factor: their ratio stays */
     const double f = jobs[11].modulus_factor;
     assert_true(f != 1.0 && f > 0.7 && f < 1.3);
-    assert_near(atof(kn), 7.0e4 * f, 1e-3);
-    assert_near(atof(ks), 4.6e4 * f, 1e-3);
+    assert_near(atof(kn), 5.696e4 * f, 1e-3);
+    assert_near(atof(ks), 3.743e4 * f, 1e-3);
     assert_near(jobs[11].strength_factor, 1.0, 0); /* no strength scatter asked */
     /* the factors differ between specimens, and are the same every time */
     assert_true(jobs[0].modulus_factor != jobs[1].modulus_factor);

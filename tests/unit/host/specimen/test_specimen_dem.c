@@ -89,8 +89,9 @@ static void steps_like_a_specimen(void **state)
         f = s->ops->step(s, u, 1e-3);
     }
     assert_false(s->ops->broken(s));
-    /* The default is the fresh pith: E = 60 MPa, so k = 1 / C(60 MPa). */
-    double k_pith = 1.0 / dumbbell_compliance(&g, 60e6);
+    /* The default is the fresh pith, 60 MPa through the whole machine: its
+     * material modulus is 48.6 MPa (docs/series.md), so k = 1 / C(48.6 MPa). */
+    double k_pith = 1.0 / dumbbell_compliance(&g, 48.6e6);
     assert_true(fabs(f / u - k_pith) < 0.1 * k_pith);
     specimen_dem_stats_t st;
     assert_int_equal(specimen_dem_stats(s, &st), 0);
@@ -159,7 +160,9 @@ static void stable_in_the_plants_series_solve(void **state)
         tangent_only_t wrap = { { &ops }, dem };
         specimen_t *s = told_tangent ? &wrap.base : dem;
         double f = 0.0, u = 0.0, worst_dip = 0.0, fmax = 0.0;
-        for (int t = 1; t <= 1500; t++) {
+        /* 1.8 s: the softer fresh preset of the whole-machine calibration
+         * (docs/series.md) is past the toe and above 1 N by then */
+        for (int t = 1; t <= 1800; t++) {
             double x = t * 83.3333e-9;
             plant_chain_specimen_t last = { .elongation_m = u, .force_n = f,
                                             .stiffness_n_per_m = s->ops->stiffness(s) };
@@ -170,7 +173,7 @@ static void stable_in_the_plants_series_solve(void **state)
                 worst_dip = fmax - f;
             fmax = f > fmax ? f : fmax;
         }
-        print_message("told %s: force %.4f N after 1.5 s, worst dip %.3g N\n",
+        print_message("told %s: force %.4f N after 1.8 s, worst dip %.3g N\n",
                       told_tangent ? "the tangent" : "its stiffness", f, worst_dip);
         if (!told_tangent) {
             /* Through the toe (about 1 N) to a steady rise, no dip to speak of. */
