@@ -216,6 +216,10 @@ int calibrate_run(const calibrate_config_t *c, void (*progress)(void *ctx, const
             x[i] += step[i];
         }
     }
+    if (best < 0) { /* no iteration ran (max_iterations is checked above) */
+        snprintf(err, err_len, "no iteration ran");
+        return -1;
+    }
     const calibrate_step_t *b = &r->step[best];
     r->material = hp;
     r->material.v[HPARAM_DEM_KN_N_PER_M] = b->kn;

@@ -246,10 +246,10 @@ static void write_response(sinks_t *s, const plan_t *p, const series_job_t *jobs
                     say(s, "    not done: %s\n", why);
                     continue;
                 }
-                char term[160];
                 anova_line(s, name, analysis, p->factor[a].name, &r.a);
                 anova_line(s, name, analysis, p->factor[b].name, &r.b);
                 if (r.interaction) {
+                    char term[160];
                     snprintf(term, sizeof term, "%s:%s", p->factor[a].name, p->factor[b].name);
                     anova_line(s, name, analysis, term, &r.ab);
                 }

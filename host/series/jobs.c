@@ -32,24 +32,27 @@ typedef struct {
     size_t used;
 } argv_builder_t;
 
-static int arg(argv_builder_t *b, const char *fmt, const char *a, const char *c, char *err, size_t err_len)
+/* One argument, copied into the job's text. */
+static int arg(argv_builder_t *b, const char *text, char *err, size_t err_len)
 {
     series_job_t *j = b->j;
-    const size_t room = sizeof j->buf - b->used;
-    const int len = snprintf(j->buf + b->used, room, fmt, a, c);
-    if (len < 0 || (size_t)len >= room || j->argc == JOB_MAX_ARGS) {
+    const size_t room = sizeof j->buf - b->used, len = strlen(text);
+    if (len >= room || j->argc == JOB_MAX_ARGS) {
         snprintf(err, err_len, "specimen %zu: its arguments are too long", j->index);
         return -1;
     }
+    memcpy(j->buf + b->used, text, len + 1);
     j->argv[j->argc++] = j->buf + b->used;
     j->argv[j->argc] = NULL;
-    b->used += (size_t)len + 1;
+    b->used += len + 1;
     return 0;
 }
 
 static int add_set(argv_builder_t *b, const char *key, const char *value, char *err, size_t err_len)
 {
-    return arg(b, "%s", "--set", "", err, err_len) || arg(b, "%s=%s", key, value, err, err_len) ? -1 : 0;
+    char kv[PLAN_NAME_MAX + PLAN_VALUE_MAX + 2];
+    snprintf(kv, sizeof kv, "%s=%s", key, value);
+    return arg(b, "--set", err, err_len) || arg(b, kv, err, err_len) ? -1 : 0;
 }
 
 /* The keys the scatter multiplies, and their base values under the job's
@@ -118,13 +121,11 @@ static int make_one(const plan_t *p, const char *series_dir, series_job_t *j, ch
     snprintf(seed, sizeof seed, "%llu", (unsigned long long)j->seed);
     snprintf(max_time, sizeof max_time, "%.9g", p->max_time_s);
     snprintf(out, sizeof out, "%s/%s.part", series_dir, j->dir);
-    if (arg(&b, "%s", "run", "", err, err_len) || arg(&b, "%s", "--out", "", err, err_len) ||
-        arg(&b, "%s", out, "", err, err_len) || arg(&b, "%s", "--seed", "", err, err_len) ||
-        arg(&b, "%s", seed, "", err, err_len) || arg(&b, "%s", "--specimen", "", err, err_len) ||
-        arg(&b, "%s", j->specimen, "", err, err_len) || arg(&b, "%s", "--max-time", "", err, err_len) ||
-        arg(&b, "%s", max_time, "", err, err_len) || arg(&b, "%s", "--quiet", "", err, err_len) ||
-        arg(&b, "%s", "--no-plot", "", err, err_len))
-        return -1;
+    const char *fixed[] = { "run", "--out", out, "--seed", seed, "--specimen", j->specimen,
+                            "--max-time", max_time, "--quiet", "--no-plot" };
+    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
+        if (arg(&b, fixed[i], err, err_len) != 0)
+            return -1;
     /* one DEM thread per specimen: the series runs specimens side by side
      * instead (any thread count gives the same bits), unless the plan says */
     bool threads_set = false;
