@@ -18,6 +18,8 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #   python3-canmatrix: a second reader of docs/tensile.dbc (tests/interop/test_dbc_canmatrix.sh)
 #   lammps: the reference code beside the DEM in make bench (tools/bench_lammps.sh)
 #   clang + libclang-rt-dev: the fuzz targets (fuzz/, libFuzzer) in make fuzz and make test
+#   qemu-system-arm + python3-serial: the firmware on an emulated Cortex-M3 board
+#     (make firmware-arm, tests/mcu/: lockstep, paced, python-can over SLCAN)
 #   cppcheck: the static analysis in make test (tools/cppcheck.sh, docs/lint.md)
 #   parallel: GNU parallel runs a series' emitted job list (tests/integration/test_series.sh, docs/series.md)
 #   gcc-aarch64-linux-gnu + libc6-dev-arm64-cross (only recommended by the
@@ -28,7 +30,8 @@ for p in gcc make libcmocka-dev libcsv-dev libmsgpack-dev; do have "$p" || need=
 #     libc6:arm64 must have the native libc6's version, so apt may upgrade the
 #     native libc6 with it (a stable update); libgomp1 is for -fopenmp.
 optional="gcc-arm-none-eabi libnewlib-arm-none-eabi gnuplot-nox poppler-utils valgrind can-utils
-          user-mode-linux busybox-static python3-can python3-msgpack python3-canmatrix lammps clang libclang-rt-dev cppcheck parallel
+          user-mode-linux busybox-static python3-can python3-msgpack python3-canmatrix lammps clang libclang-rt-dev cppcheck
+          qemu-system-arm python3-serial parallel
           gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user libc6:arm64 libcmocka0:arm64
           libcsv3:arm64 libmsgpackc2:arm64 libgomp1:arm64"
 if [ "${TENSILE_DEPS:-all}" = all ]; then

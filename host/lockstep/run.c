@@ -73,6 +73,13 @@ int run_open(run_t *r, const run_config_t *cfg, const console_events_t *events, 
     run_faults_from_params(&r->faults, &s->hp, r->cfg.seed);
     if (r->faults.drop_below > 0 || r->faults.drop_from != UINT64_MAX)
         can_mem_set_drop(&r->bus, drop_frame, r);
+    if (r->cfg.controller_elf[0]) {
+        if (board_qemu_start(&r->board, r->cfg.controller_elf, err, err_len) != 0) {
+            run_close(r);
+            return -1;
+        }
+        r->on_board = true;
+    }
     return 0;
 }
 
@@ -133,6 +140,17 @@ static void controller_tick(run_t *r)
         }
         return;
     }
+    const bool bus_off = within(r->ticks, f->bus_off_from, f->bus_off_until);
+    if (r->on_board) {
+        /* The same tick on the board: its power-on ("#i"), then what came for
+         * the controller down the serial line, what it sent back onto the bus
+         * in its order (board_qemu.h). */
+        if ((!r->powered || r->ticks == f->reset_until) && board_qemu_power_on(&r->board, r->fw_port) != 0)
+            return;
+        r->powered = true;
+        (void)board_qemu_tick(&r->board, r->fw_port, bus_off);
+        return;
+    }
     if (!r->powered || r->ticks == f->reset_until) {
         /* Power-on at the first tick, so that a tap set after run_open() sees
          * the boot-up heartbeat too; after a reset, the same boot. */
@@ -140,14 +158,18 @@ static void controller_tick(run_t *r)
         ctl_init();
         r->powered = true;
     }
-    hal_sim_set_bus_off(within(r->ticks, f->bus_off_from, f->bus_off_until));
+    hal_sim_set_bus_off(bus_off);
     hal_sim_tick();
     ctl_tick();
 }
 
 bool run_tick(run_t *r)
 {
+    if (run_error(r))
+        return false;
     controller_tick(r);
+    if (run_error(r))
+        return false;
     /* The machine goes on when no SYNC came (the controller down or off the
      * bus, the frame lost): the drive's watchdog is what stops it then. */
     if (plant_node_process(&r->plant_node) == 0) {
@@ -166,7 +188,7 @@ void run_settle(run_t *r, const char *why)
         return;
     if (why != NULL)
         console_abort(&r->console, why);
-    for (int k = 0; k < RUN_SETTLE_TICKS; k++)
+    for (int k = 0; k < RUN_SETTLE_TICKS && !run_error(r); k++)
         (void)run_tick(r);
 }
 
@@ -175,8 +197,16 @@ double run_time_s(const run_t *r)
     return (double)r->ticks * 1e-3;
 }
 
+const char *run_error(const run_t *r)
+{
+    return r->on_board && r->board.error[0] ? r->board.error : NULL;
+}
+
 void run_close(run_t *r)
 {
+    if (r->on_board)
+        (void)board_qemu_stop(&r->board);
+    r->on_board = false;
     if (r->specimen)
         r->specimen->ops->destroy(r->specimen);
     r->specimen = NULL;
