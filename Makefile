@@ -155,7 +155,7 @@ FUZZ_OBJ_FLAGS := $(CSTD) -g -O1 -fsanitize=fuzzer-no-link,address,undefined -fn
 FUZZ_CLI_OBJ   := $(patsubst %.c,$(BUILD)/fuzz/obj/%.o,$(LIB_SRC) $(PROTO_SRC) $(FW_SRC) $(HAL_SRC) $(SIM_SRC) \
                     $(DEM_SRC) $(HOST_SRC) host/cli/main.c)
 FUZZ_CLI_WRAP  := cli_parse_number cli_test_option cli_out_dir cli_catch_stop_signals paced_pin_cpu \
-                  run_open run_specimen_create can_open outfile_open
+                  run_open run_specimen_create can_open outfile_open runner_run series_dir_prepare collect_read
 $(BUILD)/fuzz/obj/%.o: %.c
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_OBJ_FLAGS) -c $< -o $@

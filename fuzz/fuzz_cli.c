@@ -28,6 +28,9 @@
 #include "host/cli/cli.h"        /* CLI_EXIT_* */
 #include "host/cli/cli_options.h"
 #include "host/common/outfile.h" /* outfile_t */
+#include "host/series/collect.h"  /* collect_read: a stop */
+#include "host/series/runner.h"   /* runner_run: a stop */
+#include "host/series/series_dir.h" /* series_dir_prepare: a stop */
 #include "hal/can_open.h"        /* can_open */
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -46,6 +49,12 @@ int __wrap_run_open(run_t *r, const run_config_t *cfg, const console_events_t *e
 specimen_t *__wrap_run_specimen_create(const run_config_t *cfg, char *err, size_t err_len);
 can_open_status_t __wrap_can_open(can_link_t *link, const char *name, can_mem_bus_t *mem_bus, const char *port_name);
 int __wrap_outfile_open(outfile_t *f, const char *dir, const char *name);
+int __wrap_runner_run(const char *exe, const runner_job_t *jobs, size_t n, int parallel,
+                      void (*progress)(void *ctx, size_t finished, size_t total), void *ctx, int (*stop)(void),
+                      runner_result_t *result);
+int __wrap_series_dir_prepare(const char *dir, const char *plan_path, char *err, size_t err_len);
+int __wrap_collect_read(const plan_t *p, const char *series_dir, const series_job_t *jobs, size_t n,
+                        series_results_t *out, char *err, size_t err_len);
 
 #define MAX_ARGS 64
 
@@ -207,6 +216,38 @@ int __wrap_outfile_open(outfile_t *f, const char *dir, const char *name)
     CHECK(dir[0] != '\0' && name[0] != '\0');
     stopped = true;
     errno = EINVAL;
+    return -1;
+}
+
+/* tensile series and calibrate: stopped where a directory would be made or
+ * a run started (the plan file and the options are parsed for real). */
+int __wrap_runner_run(const char *exe, const runner_job_t *jobs, size_t n, int parallel,
+                      void (*progress)(void *ctx, size_t finished, size_t total), void *ctx, int (*stop)(void),
+                      runner_result_t *result)
+{
+    (void)exe, (void)progress, (void)ctx, (void)stop;
+    CHECK(n > 0 && parallel >= 1 && jobs[0].argv[0] != NULL && jobs[0].dir[0] != '\0');
+    stopped = true;
+    memset(result, 0, sizeof *result);
+    snprintf(result->first_failure, sizeof result->first_failure, "fuzz: stopped before the runs");
+    return -1;
+}
+
+int __wrap_series_dir_prepare(const char *dir, const char *plan_path, char *err, size_t err_len)
+{
+    CHECK(dir[0] != '\0' && plan_path[0] != '\0');
+    stopped = true;
+    snprintf(err, err_len, "fuzz: stopped before the series' directory");
+    return -1;
+}
+
+int __wrap_collect_read(const plan_t *p, const char *series_dir, const series_job_t *jobs, size_t n,
+                        series_results_t *out, char *err, size_t err_len)
+{
+    (void)p, (void)series_dir, (void)jobs, (void)n;
+    memset(out, 0, sizeof *out);
+    stopped = true;
+    snprintf(err, err_len, "fuzz: stopped before the results");
     return -1;
 }
 
