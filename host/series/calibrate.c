@@ -87,7 +87,7 @@ static int evaluate(const calibrate_config_t *c, calibrate_step_t *s, progress_r
         /* the specimen and --out: long texts, outside the fixed slots */
         static char spec[MAX_SEEDS][1100], out[MAX_SEEDS][2100];
         snprintf(spec[k], sizeof spec[k], "dem:%s", c->start);
-        snprintf(out[k], sizeof out[k], "%s.part", dirs[k]);
+        snprintf(out[k], sizeof out[k], "%.2000s.part", dirs[k]);
         argv[k][m++] = "--specimen";
         argv[k][m++] = spec[k];
         argv[k][m++] = "--out";
@@ -106,7 +106,7 @@ static int evaluate(const calibrate_config_t *c, calibrate_step_t *s, progress_r
     double e[MAX_SEEDS], st[MAX_SEEDS];
     for (int k = 0; k < c->seeds; k++) {
         char path[2200];
-        snprintf(path, sizeof path, "%s/results.csv", dirs[k]);
+        snprintf(path, sizeof path, "%.2000s/results.csv", dirs[k]);
         run_values_t v = { 0 };
         if (csv_in_read(path, 1 << 20, on_row, &v, err, err_len) != 0)
             return -1;

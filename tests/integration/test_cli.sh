@@ -100,7 +100,8 @@ check "tensile_strength in MPa, valid" grep -qE '^tensile_strength,[01]\.[0-9]{6
     "$tmp/a/results.csv"
 # the default grips' toe reaches into the ISO window: compensated by default, and said so
 check "report: a toe detected, compensated" grep -q "^toe  *toe compensation where a toe reaches into the modulus window (ASTM D638): a toe detected, compensated (strains from 0\.0[0-9]* mm)$" "$tmp/a/report.txt"
-check "results: the modulus toe compensated" grep -qE '^modulus,7[0-9]\.[0-9]{3},MPa,chord,1,.*toe compensated: from the corrected zero$' "$tmp/a/results.csv"
+# (the default preset is calibrated through the machine to the fresh pith's 60 MPa, docs/series.md)
+check "results: the modulus toe compensated" grep -qE '^modulus,6[0-9]\.[0-9]{3},MPa,chord,1,.*toe compensated: from the corrected zero$' "$tmp/a/results.csv"
 check "results: toe_offset is the zero" grep -qE '^toe_offset,0\.0[0-9]{5},mm,toe,1,".*a toe in the modulus window: compensated, the zero of every strain"$' "$tmp/a/results.csv"
 check "can.log is candump -l" sh -c \
     "! grep -vE '^\([0-9]{10}\.[0-9]{6}\) vcan0 [0-9A-F]{3}#([0-9A-F]{2}){0,8}$' '$tmp/a/can.log' | grep -q ."
