@@ -71,8 +71,10 @@ static int write_script(const plan_t *p, const char *dir, const series_job_t *jo
                "set datafile separator ','\n"
                "set terminal pngcairo size 1100,750 noenhanced\n"
                "set output curves_out\n"
-               "set title 'every specimen, one colour per group'\n"
+               "set title 'every specimen to its break, one colour per group'\n"
                "set xlabel 'strain (%%)'\nset ylabel 'stress (MPa)'\nset grid\nset key top left\n"
+               "# the test itself: preload and pull, not the tare before nor the return after\n"
+               "pulling(c) = strcol(c) eq 'pull' || strcol(c) eq 'preload'\n"
                "plot");
     bool first = true, titled[PLAN_MAX_LEVELS * PLAN_MAX_LEVELS * 4] = { 0 };
     for (size_t i = 0; i < res->n; i++) {
@@ -84,7 +86,7 @@ static int write_script(const plan_t *p, const char *dir, const series_job_t *jo
         const bool title = g < sizeof titled / sizeof titled[0] && !titled[g];
         if (title)
             titled[g] = true;
-        fprintf(o, "%s \\\n  '%s/curve.csv' skip 1 using 6:5 with lines lc %zu lw 1 %s%s%s", first ? "" : ",",
+        fprintf(o, "%s \\\n  '%s/curve.csv' skip 1 using 6:(pulling(7) ? $5 : NaN) with lines lc %zu lw 1 %s%s%s", first ? "" : ",",
                 jobs[i].dir, g + 1, title ? "title '" : "notitle", title ? name : "", title ? "'" : "");
         first = false;
     }

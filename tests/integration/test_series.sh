@@ -56,6 +56,19 @@ check "variability: 12 different modulus factors within 1 +/- 0.18" awk -F, 'NR 
 sd=$(awk -F, '$1 == "modulus" && $3 == "fresh/SD9" { print $(NF - 2) }' "$dir/summary.csv")
 check "a group's modulus scatters (sd $sd MPa > 0)" awk -v s="$sd" 'BEGIN { exit !(s > 0.2) }'
 
+# the plots (gnuplot): every curve, and the groups' means with error bars
+if command -v gnuplot >/dev/null 2>&1; then
+    $T series --collect "$dir" --quiet
+    check "collect with plots exits 0" [ $? -eq 0 ]
+    for png in curves.png groups.png; do
+        check "$png is a PNG" sh -c "head -c 8 '$dir/$png' | od -An -c | grep -q 'P   N   G'"
+    done
+    check "series.gp plots every specimen's curve" [ "$(grep -c "curve.csv' skip 1" "$dir/series.gp")" -eq 12 ]
+    check "groups.csv: 4 groups with mean and sd of both responses" sh -c "[ \$(tail -n +2 '$dir/groups.csv' | wc -l) -eq 4 ] && head -1 '$dir/groups.csv' | grep -q '^index,group,tensile_strength_mean,tensile_strength_sd,modulus_mean,modulus_sd$'"
+else
+    echo "skip: gnuplot not installed: no plots checked"
+fi
+
 # 2. resume: a finished specimen is not rerun; one lost (and one stopped,
 # its .part left with a stale file) are run again, and the summary is the same
 cp "$dir/summary.csv" "$tmp/summary.before"
