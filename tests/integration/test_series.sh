@@ -3,11 +3,13 @@
 # moisture x variety series on the elastic specimen with its material
 # scattered, run with -j 2; the statistics' verdicts (moisture significant,
 # fresh stronger and less stiff, the dummy variety not); a resumed series
-# reruns only what had not finished; the GNU parallel route and the Slurm
+# reruns only what had not finished, and one stopped by SIGINT while a DEM
+# specimen runs resumes where it stopped; the GNU parallel route and the Slurm
 # script (each task run here as Slurm would, SLURM_ARRAY_TASK_ID set) collect
 # to the same summary byte for byte; an L9 orthogonal design's range
 # analysis; bad plans and material files are refused with their line, and
-# leave nothing behind. Elastic specimens: a test takes milliseconds.
+# leave nothing behind. Elastic specimens (a test takes milliseconds) but
+# for the two DEM ones of the interruption (about 10 s in all).
 set -u
 T=$(pwd)/build/tensile
 tmp=$(mktemp -d)
@@ -86,6 +88,35 @@ check "resume: the same summary" cmp -s "$tmp/summary.before" "$dir/summary.csv"
 sed 's/replicates = 3/replicates = 2/' "$tmp/el.plan" >"$tmp/other.plan"
 $T series "$tmp/other.plan" --out "$dir" >/dev/null 2>"$tmp/other.err"
 check "another plan into a series' directory: exit 2, said why" sh -c "[ $? -eq 2 ] && grep -q 'holds another series' '$tmp/other.err'"
+
+# a real interruption: Ctrl-C (SIGINT to the process group) while a DEM
+# specimen runs; the elastic ones before it are finished and are kept, the
+# stopped one stays .part, the next never starts; the rerun runs those two only
+cat >"$tmp/int.plan" <<'PLAN'
+replicates = 2
+max_time = 60
+factor kind = el dem
+level kind el = specimen=elastic
+level kind dem = specimen=dem
+PLAN
+if command -v setsid >/dev/null 2>&1; then
+    setsid $T series "$tmp/int.plan" --out "$tmp/int" -j 1 --no-plot --quiet 2>"$tmp/int.err" &
+    pid=$!
+    sleep 1.5
+    env kill -s INT -- "-$pid"
+    wait $pid
+    rc=$?
+    check "interrupted series: exit 130 (128 + SIGINT; got $rc)" [ $rc -eq 130 ]
+    check "interrupted: the elastic specimens finished, the DEM one stopped in .part" sh -c \
+        "[ -d '$tmp/int/specimens/s0001' ] && [ -d '$tmp/int/specimens/s0002' ] && [ -d '$tmp/int/specimens/s0003.part' ] && [ ! -e '$tmp/int/specimens/s0003' ] && [ ! -e '$tmp/int/specimens/s0004.part' ]"
+    check "the stopped run was told so (its log)" grep -q "interrupted" "$tmp/int/specimens/s0003.part/run.log"
+    $T series "$tmp/int.plan" --out "$tmp/int" -j 2 --no-plot >/dev/null 2>"$tmp/int2.err"
+    check "resumed: exit 0" [ $? -eq 0 ]
+    check "resumed: 2 finished already, 2 run now" grep -q "2 specimens were finished already, 2 run now" "$tmp/int2.err"
+    check "resumed: every specimen finished" [ "$(ls "$tmp/int/specimens" | grep -c '^s000[1-4]$')" -eq 4 ]
+else
+    echo "skip: no setsid: the interruption is not checked"
+fi
 
 # 3. GNU parallel: the emitted job list, run by parallel, collected
 if command -v parallel >/dev/null 2>&1; then
