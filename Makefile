@@ -144,6 +144,10 @@ $(BUILD)/fuzz/fuzz_csv: fuzz/fuzz_csv.c host/specimen/csv_curve.c
 $(BUILD)/fuzz/fuzz_proto: fuzz/fuzz_proto.c $(PROTO_SRC)
 $(BUILD)/fuzz/fuzz_controller: fuzz/fuzz_controller.c $(PROTO_SRC) $(FW_SRC)
 $(BUILD)/fuzz/fuzz_slcan: fuzz/fuzz_slcan.c hal/slcan.c
+$(BUILD)/fuzz/fuzz_plan: fuzz/fuzz_plan.c host/series/plan.c host/common/settings.c host/common/hparams.c \
+    host/common/od.c dem_core/dumbbell.c $(filter-out firmware/controller.c,$(FW_SRC)) $(PROTO_SRC)
+$(BUILD)/fuzz/fuzz_material: fuzz/fuzz_material.c host/specimen/specimen_material.c host/common/csvio.c \
+    host/common/hparams.c
 $(BUILD)/fuzz/fuzz_method: fuzz/fuzz_method.c host/common/method.c host/common/settings.c host/common/hparams.c \
     host/common/od.c dem_core/dumbbell.c $(filter-out firmware/controller.c,$(FW_SRC)) $(PROTO_SRC)
 $(filter-out $(BUILD)/fuzz/fuzz_cli,$(FUZZ_BIN)):

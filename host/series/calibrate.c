@@ -74,13 +74,13 @@ static int evaluate(const calibrate_config_t *c, calibrate_step_t *s, progress_r
         snprintf(args[k][a++], 192, "--set");
         snprintf(args[k][a++], 192, "dem_threads=1");
         snprintf(args[k][a++], 192, "--set");
-        snprintf(args[k][a++], 192, "dem_kn_n_per_m=%.9g", s->kn);
+        snprintf(args[k][a++], 192, "dem_kn_n_per_m=%.17g", s->kn);
         snprintf(args[k][a++], 192, "--set");
-        snprintf(args[k][a++], 192, "dem_ks_n_per_m=%.9g", s->ks);
+        snprintf(args[k][a++], 192, "dem_ks_n_per_m=%.17g", s->ks);
         snprintf(args[k][a++], 192, "--set");
-        snprintf(args[k][a++], 192, "dem_nbond_n=%.9g", s->nbond);
+        snprintf(args[k][a++], 192, "dem_nbond_n=%.17g", s->nbond);
         snprintf(args[k][a++], 192, "--set");
-        snprintf(args[k][a++], 192, "dem_sbond_n=%.9g", s->sbond);
+        snprintf(args[k][a++], 192, "dem_sbond_n=%.17g", s->sbond);
         int m = 0;
         for (int i = 0; i < a; i++)
             argv[k][m++] = args[k][i];

@@ -128,7 +128,7 @@ void material_write(FILE *fp, const hparams_t *p, const char *note)
         if (!material_key((hparam_id_t)id))
             continue;
         csv_out_text(&w, hparam_table[id].key);
-        csv_out_num(&w, "%.9g", p->v[id]);
+        csv_out_num(&w, "%.17g", p->v[id]); /* every bit: a saved material reads back the same */
         csv_out_text(&w, hparam_table[id].unit);
         csv_out_end_row(&w);
     }
