@@ -619,11 +619,14 @@ int cli_plant(int argc, char **argv)
     cli_catch_stop_signals();
 
     /* The machine does not stop when its controller does (killed, reset, off
-     * the bus): once SYNCs have been missing for PLANT_SILENCE_NS, the plant
-     * steps on its own, a tick per period of wall time since the last SYNC,
-     * so the drive's watchdog stops the crosshead as a real one would. (Not
-     * --stepped: there time is the firmware's alone.) */
-    const int64_t silence_ns = 20 * period_ns;
+     * the bus): once SYNCs have been missing for 20 ticks and 250 ms at least,
+     * the plant steps on its own, a tick per period of wall time since the
+     * last SYNC, so the drive's watchdog stops the crosshead as a real one
+     * would, 3 ms of machine time after the last command. The wait only
+     * delays that in wall time, and it must outlast any stall of a loaded
+     * machine: stepping on while the controller lives trips the watchdog.
+     * (Not --stepped: there time is the firmware's alone.) */
+    const int64_t silence_ns = 20 * period_ns > 250000000 ? 20 * period_ns : 250000000;
     int64_t last_sync_ns = 0, next_own_step_ns = 0;
     while (!cli_stop_signal()) {
         bool silent = !stepped && last_sync_ns != 0 && paced_now_ns() - last_sync_ns > silence_ns;

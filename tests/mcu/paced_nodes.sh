@@ -9,7 +9,7 @@ set -u
 tensile=$1 elf=$2 bus=$3 out=$4
 shift 4
 mkdir -p "$out"
-"$tensile" plant --bus "$bus" --idle-exit 1 "$@" >"$out/plant.txt" 2>&1 &
+"$tensile" plant --bus "$bus" --idle-exit 1 ${PLANT_RATE:+--rate "$PLANT_RATE"} "$@" >"$out/plant.txt" 2>&1 &
 plant=$!
 sleep 0.3 # the plant has joined the bus before the first SYNC
 sock="$out/board.sock"

@@ -30,11 +30,12 @@ rate=${MCU_PACED_RATE:-100}
 # shellcheck disable=SC2086
 "$T" run --quiet --no-plot --out "$tmp/lockstep" $opts
 # shellcheck disable=SC2086
-GATEWAY_OPTS="--rate $rate" tests/interop/netns.sh tests/mcu/paced_nodes.sh "$T" "$ELF" udp "$tmp/paced" $opts
+PLANT_RATE=$rate GATEWAY_OPTS="--rate $rate" tests/interop/netns.sh tests/mcu/paced_nodes.sh "$T" "$ELF" udp "$tmp/paced" $opts
 rc=$?
 [ $rc -eq 77 ] && exit 77
 grep -E '^(gateway: frames|mcu: (tick|missed|sensor_late|ticks))' "$tmp/paced/gateway.txt" | sed 's/^/  /'
 check "the board, paced at $rate Hz, completes the test over udp (exit $rc)" [ $rc -eq 0 ]
+[ $rc -eq 0 ] || { echo "  the console said:"; grep -i 'not completed' "$tmp/paced/console.txt" | sed 's/^/    /'; }
 # The toe offset within 3 %: at 20 mm/min its window holds a quarter of the
 # samples it has at 5 mm/min, and a paced run's late samples move it by some
 # 0.3 um (1.25 % seen); every other result within the default 1 %.
