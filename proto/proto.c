@@ -170,18 +170,29 @@ proto_err_t proto_decode_sync(const struct can_frame *f, proto_sync_t *m)
     return PROTO_OK;
 }
 
+/* Every node's heartbeat has one layout; the table lists the project's nodes
+ * (a host on another node id, HOST_NODE_ID, uses the same): the layout of
+ * the table's, the id of the node. */
+static const proto_message_t *heartbeat_layout(void)
+{
+    return proto_message_find(PROTO_ID_HEARTBEAT(PROTO_NODE_HOST));
+}
+
 void proto_encode_heartbeat(struct can_frame *f, uint8_t node, const proto_heartbeat_t *m)
 {
     int32_t raw[] = { m->state };
-    pack_id(PROTO_ID_HEARTBEAT(node), raw, f);
+    proto_pack(heartbeat_layout(), raw, f);
+    f->can_id = PROTO_ID_HEARTBEAT(node & 0x7FU);
 }
 
 proto_err_t proto_decode_heartbeat(const struct can_frame *f, uint8_t node, proto_heartbeat_t *m)
 {
     int32_t raw[1];
-    proto_err_t err = unpack_checked(f, PROTO_ID_HEARTBEAT(node), sig_heartbeat, raw);
+    const proto_message_t *msg = heartbeat_layout();
+    proto_err_t err = check_frame(f, PROTO_ID_HEARTBEAT(node & 0x7FU), msg->dlc);
     if (err != PROTO_OK)
         return err;
+    proto_unpack(msg, f, raw);
     switch (raw[0]) {
     case PROTO_HB_BOOTUP: case PROTO_HB_STOPPED: case PROTO_HB_OPERATIONAL:
     case PROTO_HB_PREOPERATIONAL:

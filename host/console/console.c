@@ -66,6 +66,11 @@ void console_set_muted(console_t *c, bool muted)
     c->muted = muted;
 }
 
+static uint8_t node_id(const console_t *c)
+{
+    return (uint8_t)c->fw_values[PARAM_HOST_NODE_ID];
+}
+
 /* Every frame the console sends goes through here. */
 static void console_send(console_t *c, const struct can_frame *f)
 {
@@ -77,14 +82,16 @@ static void console_send(console_t *c, const struct can_frame *f)
 static void send_heartbeat(console_t *c, uint8_t state)
 {
     struct can_frame f;
-    proto_encode_heartbeat(&f, PROTO_NODE_HOST, &(proto_heartbeat_t){ .state = state });
+    proto_encode_heartbeat(&f, node_id(c), &(proto_heartbeat_t){ .state = state });
     console_send(c, &f);
 }
 
 static void send_cmd(console_t *c, uint8_t command, int32_t argument)
 {
     struct can_frame f;
-    proto_host_cmd_t m = { command, argument, PROTO_NODE_HOST };
+    /* the node id the controller takes commands from (HOST_NODE_ID, which
+     * this console downloads) is ours */
+    proto_host_cmd_t m = { command, argument, node_id(c) };
     proto_encode_host_cmd(&f, &m);
     console_send(c, &f);
 }

@@ -77,7 +77,8 @@ static void send_frame(op_t *op, const struct can_frame *f)
 static void send_cmd(op_t *op, uint8_t command, int32_t argument)
 {
     struct can_frame f;
-    proto_host_cmd_t m = { command, argument, PROTO_NODE_HOST };
+    /* the node id the controller takes commands from (HOST_NODE_ID) is ours */
+    proto_host_cmd_t m = { command, argument, (uint8_t)op->settings.fw[PARAM_HOST_NODE_ID] };
     proto_encode_host_cmd(&f, &m);
     send_frame(op, &f);
 }
@@ -85,7 +86,7 @@ static void send_cmd(op_t *op, uint8_t command, int32_t argument)
 static void send_heartbeat(op_t *op, uint8_t state)
 {
     struct can_frame f;
-    proto_encode_heartbeat(&f, PROTO_NODE_HOST, &(proto_heartbeat_t){ .state = state });
+    proto_encode_heartbeat(&f, (uint8_t)op->settings.fw[PARAM_HOST_NODE_ID], &(proto_heartbeat_t){ .state = state });
     send_frame(op, &f);
 }
 

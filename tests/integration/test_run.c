@@ -12,6 +12,7 @@
 #include <string.h>              /* strcpy */
 #include "dem_core/dumbbell.h"   /* dumbbell_compliance */
 #include "firmware/controller.h" /* ctl_view */
+#include "firmware/params.h"     /* param_get */
 #include "firmware/safety.h"     /* SAFETY_BIT */
 #include "hal/hal_sim.h"         /* hal_sim_stats */
 #include "host/lockstep/run.h"   /* run_* */
@@ -572,6 +573,26 @@ static void test_rogue_node_moves_nothing(void **state)
     run_close(&run);
 }
 
+/* The host on another node id (host_node_id = 9): the console sends its
+ * commands and heartbeat as node 9 (0x709), the controller downloads the id,
+ * follows it, and the test completes; node 3 is then a stranger. */
+static void test_host_on_another_node_id(void **state)
+{
+    (void)state;
+    static run_config_t cfg;
+    run_config_defaults(&cfg);
+    strcpy(cfg.specimen, "elastic");
+    set(&cfg, "host_node_id=9");
+    open_run(&cfg);
+    while (run_tick(&run)) {
+    }
+    assert_int_equal(run.console.phase, CONSOLE_DONE);
+    assert_int_equal(param_get(PARAM_HOST_NODE_ID), 9);
+    assert_true(ctl_view()->host_heartbeats > 50);
+    assert_int_equal(ctl_view()->commands_foreign, 0);
+    run_close(&run);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -586,7 +607,7 @@ int main(void)
         cmocka_unit_test(test_fault_adc_open_circuit), cmocka_unit_test(test_fault_encoder_stuck),
         cmocka_unit_test(test_fault_bus_off),        cmocka_unit_test(test_fault_bus_burst),
         cmocka_unit_test(test_fault_controller_reset), cmocka_unit_test(test_bus_random_loss),
-        cmocka_unit_test(test_rogue_node_moves_nothing),
+        cmocka_unit_test(test_rogue_node_moves_nothing), cmocka_unit_test(test_host_on_another_node_id),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
