@@ -21,8 +21,9 @@ if [ "${SOAK_IN_NETNS:-}" != 1 ]; then
     SOAK_IN_NETNS=1 exec tests/interop/netns.sh sh "$0" "$@"
 fi
 tmp=$(mktemp -d)
-trap 'kill $fw $sampler 2>/dev/null; rm -rf "$tmp"' EXIT
-fw="" sampler=""
+trap 'kill $fw $plant $sampler 2>/dev/null; rm -rf "$tmp"' EXIT
+trap 'exit 143' INT TERM HUP # so that the EXIT trap stops the nodes too
+fw="" plant="" sampler=""
 # A small random generator of our own (the shell's $RANDOM is not POSIX): a
 # 31-bit LCG from the seed; `draw N` leaves a number below N in $r (no
 # subshell, which would lose the state).
