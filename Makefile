@@ -140,7 +140,7 @@ FUZZ_FLAGS   := $(CSTD) -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize
 FUZZ_SECONDS ?= 60
 FUZZ_BIN     := $(patsubst fuzz/%.c,$(BUILD)/fuzz/%,$(wildcard fuzz/fuzz_*.c))
 $(BUILD)/fuzz/fuzz_udp: fuzz/fuzz_udp.c hal/can_udp.c
-$(BUILD)/fuzz/fuzz_csv: fuzz/fuzz_csv.c host/specimen/csv_curve.c
+$(BUILD)/fuzz/fuzz_csv: fuzz/fuzz_csv.c host/specimen/csv_curve.c host/common/csvio.c
 $(BUILD)/fuzz/fuzz_proto: fuzz/fuzz_proto.c $(PROTO_SRC)
 $(BUILD)/fuzz/fuzz_controller: fuzz/fuzz_controller.c $(PROTO_SRC) $(FW_SRC)
 $(BUILD)/fuzz/fuzz_slcan: fuzz/fuzz_slcan.c hal/slcan.c

@@ -108,49 +108,56 @@ int csv_in_read(const char *path, size_t max_bytes, csv_in_row_fn row, void *ctx
         return -1;
     }
     csv_in_t r = { .path = path, .row = row, .ctx = ctx, .err = err, .err_len = err_len };
+    (void)csv_in_parse(fp, path, max_bytes, in_field, in_row, &r, &r.line, &r.failed, err, err_len);
+    in_free_fields(&r);
+    fclose(fp);
+    return r.failed ? -1 : 0;
+}
+
+int csv_in_parse(FILE *fp, const char *path, size_t max_bytes, void (*field)(void *, size_t, void *),
+                 void (*row)(int, void *), void *ctx, long *line_no, int *failed, char *err, size_t err_len)
+{
     struct csv_parser p;
     csv_init(&p, CSV_STRICT | CSV_APPEND_NULL | CSV_STRICT_FINI);
-    char line[CSV_IN_MAX_LINE + 1];
+    static char line[CSV_IN_MAX_LINE + 1];
     size_t total = 0;
-    for (int c = 0; !r.failed && c != EOF;) {
+    for (int c = 0; !*failed && c != EOF;) {
         size_t n = 0;
         while ((c = getc(fp)) != EOF) {
             if (c == '\0' || n == CSV_IN_MAX_LINE) {
-                snprintf(err, err_len, "%s line %ld: %s", path, r.line + 1,
+                snprintf(err, err_len, "%s line %ld: %s", path, *line_no + 1,
                          c == '\0' ? "a NUL byte (not a text file?)" : "longer than 4096 bytes");
-                r.failed = 1;
+                *failed = 1;
                 break;
             }
             line[n++] = (char)c;
             if (c == '\n')
                 break;
         }
-        if (r.failed || n == 0)
+        if (*failed || n == 0)
             break;
         total += n;
-        r.line++;
+        (*line_no)++;
         if (total > max_bytes) {
-            snprintf(err, err_len, "%s line %ld: the file is over %zu bytes", path, r.line, max_bytes);
-            r.failed = 1;
+            snprintf(err, err_len, "%s line %ld: the file is over %zu bytes", path, *line_no, max_bytes);
+            *failed = 1;
             break;
         }
         if (line[0] == '#')
             continue;
-        if (csv_parse(&p, line, n, in_field, in_row, &r) != n && !r.failed) {
-            snprintf(err, err_len, "%s line %ld: %s", path, r.line, csv_strerror(csv_error(&p)));
-            r.failed = 1;
+        if (csv_parse(&p, line, n, field, row, ctx) != n && !*failed) {
+            snprintf(err, err_len, "%s line %ld: %s", path, *line_no, csv_strerror(csv_error(&p)));
+            *failed = 1;
         }
     }
-    if (!r.failed && ferror(fp)) {
+    if (!*failed && ferror(fp)) {
         snprintf(err, err_len, "%s: %s", path, strerror(errno));
-        r.failed = 1;
+        *failed = 1;
     }
-    if (!r.failed && csv_fini(&p, in_field, in_row, &r) != 0) {
-        snprintf(err, err_len, "%s line %ld: %s", path, r.line, csv_strerror(csv_error(&p)));
-        r.failed = 1;
+    if (!*failed && csv_fini(&p, field, row, ctx) != 0) {
+        snprintf(err, err_len, "%s line %ld: %s", path, *line_no, csv_strerror(csv_error(&p)));
+        *failed = 1;
     }
-    in_free_fields(&r);
     csv_free(&p);
-    fclose(fp);
-    return r.failed ? -1 : 0;
+    return *failed ? -1 : 0;
 }

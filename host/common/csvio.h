@@ -20,8 +20,6 @@ void csv_out_num(csv_out_t *w, const char *fmt, double value);
 void csv_out_empty(csv_out_t *w);
 void csv_out_end_row(csv_out_t *w);
 
-#endif /* CSVIO_H */
-
 /* CSV rows in, through libcsv: a whole file, one row at a time, with the line
  * it ends on. Lines of at most CSV_IN_MAX_LINE bytes, files of at most
  * max_bytes, rows of at most CSV_IN_MAX_FIELDS fields; lines starting with
@@ -32,3 +30,14 @@ void csv_out_end_row(csv_out_t *w);
 #define CSV_IN_MAX_FIELDS 64
 typedef int (*csv_in_row_fn)(void *ctx, long line, char **fields, int nfields, char *err, size_t err_len);
 int csv_in_read(const char *path, size_t max_bytes, csv_in_row_fn row, void *ctx, char *err, size_t err_len);
+
+/* The line loop under csv_in_read, for a reader with its own libcsv
+ * callbacks (the CSV curve): from fp, lines of at most CSV_IN_MAX_LINE bytes
+ * and no NUL, max_bytes in all, '#' lines skipped, each line parsed with
+ * field() and row(), then csv_fini. *line counts the lines read, for the
+ * callbacks' messages; *failed (which they may set, with their message in
+ * err) stops the loop. Returns 0, or -1 with "PATH line N: what" in err. */
+int csv_in_parse(FILE *fp, const char *path, size_t max_bytes, void (*field)(void *, size_t, void *),
+                 void (*row)(int, void *), void *ctx, long *line, int *failed, char *err, size_t err_len);
+
+#endif /* CSVIO_H */

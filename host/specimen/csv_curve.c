@@ -9,6 +9,7 @@
 #include <ctype.h>  /* tolower, isalnum */
 #include <string.h> /* strcmp */
 #include <sys/stat.h> /* fstat */
+#include "host/common/csvio.h" /* csv_in_parse: the bounded line loop */
 
 #define MAX_COLUMNS 64
 
@@ -173,6 +174,12 @@ static void on_row(int terminator, void *ctx)
         return;
     }
     csv_curve_t *c = r->curve;
+    if (c->count >= CSV_CURVE_MAX_ROWS) {
+        snprintf(r->err, r->err_len, "%s line %ld: a curve is at most %d MB and %d rows", r->path, r->line,
+                 CSV_CURVE_MAX_BYTES >> 20, CSV_CURVE_MAX_ROWS);
+        r->failed = 1;
+        return;
+    }
     double u = r->elong_mm * 1e-3;
     /* Rising by 1 pm at least: a step of a subnormal width makes the slope
      * infinite, and the plant's force NaN. */
@@ -226,51 +233,10 @@ int csv_curve_read(csv_curve_t *curve, const char *path, FILE *fp, char *err, si
     memset(curve, 0, sizeof *curve);
     reader_t r = { .path = path, .curve = curve, .col_elong = -1, .col_force = -1, .err = err,
                    .err_len = err_len };
-    struct csv_parser p;
-    csv_init(&p, CSV_STRICT | CSV_APPEND_NULL | CSV_STRICT_FINI);
     /* Lines of a bounded length from a bounded file: a curve is at most a
-     * few MB, and csv:/dev/zero must not grow until the machine runs out. */
-    static char line[CSV_CURVE_MAX_LINE + 1];
-    size_t total = 0;
-    for (int c = 0; !r.failed && c != EOF;) {
-        size_t n = 0;
-        while ((c = getc(fp)) != EOF) {
-            if (n == CSV_CURVE_MAX_LINE) {
-                snprintf(err, err_len, "%s line %ld: longer than %d bytes (not a curve?)", path, r.line + 1,
-                         CSV_CURVE_MAX_LINE);
-                r.failed = 1;
-                break;
-            }
-            line[n++] = (char)c;
-            if (c == '\n')
-                break;
-        }
-        if (r.failed || n == 0)
-            break;
-        total += n;
-        r.line++;
-        if (total > CSV_CURVE_MAX_BYTES || curve->count >= CSV_CURVE_MAX_ROWS) {
-            snprintf(err, err_len, "%s line %ld: a curve is at most %d MB and %d rows", path, r.line,
-                     CSV_CURVE_MAX_BYTES >> 20, CSV_CURVE_MAX_ROWS);
-            r.failed = 1;
-            break;
-        }
-        if (line[0] == '#')
-            continue;
-        if (csv_parse(&p, line, n, on_field, on_row, &r) != n && !r.failed) {
-            snprintf(err, err_len, "%s line %ld: %s", path, r.line, csv_strerror(csv_error(&p)));
-            r.failed = 1;
-        }
-    }
-    if (!r.failed && ferror(fp)) {
-        snprintf(err, err_len, "%s: %s", path, strerror(errno));
-        r.failed = 1;
-    }
-    if (!r.failed && csv_fini(&p, on_field, on_row, &r) != 0) {
-        snprintf(err, err_len, "%s line %ld: %s", path, r.line, csv_strerror(csv_error(&p)));
-        r.failed = 1;
-    }
-    csv_free(&p);
+     * few MB, and csv:/dev/zero must not grow until the machine runs out
+     * (the rows' bound is on_row's). */
+    (void)csv_in_parse(fp, path, CSV_CURVE_MAX_BYTES, on_field, on_row, &r, &r.line, &r.failed, err, err_len);
     if (!r.failed && r.row == 0) {
         snprintf(err, err_len, "%s: empty file (a header with elongation_mm and force_n, then rows)", path);
         r.failed = 1;

@@ -15,8 +15,7 @@
 #include <stddef.h> /* size_t */
 #include <stdio.h>  /* FILE */
 
-/* Bounds of what is read: a line, the file, its rows. */
-#define CSV_CURVE_MAX_LINE 4096
+/* Bounds of what is read: the file and its rows (a line: CSV_IN_MAX_LINE, csvio.h). */
 #define CSV_CURVE_MAX_BYTES (64 << 20)
 #define CSV_CURVE_MAX_ROWS 1000000
 #define CSV_CURVE_MIN_STEP_M 1e-12 /* the elongation rises by this at least */

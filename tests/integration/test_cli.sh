@@ -55,7 +55,7 @@ expect_exit 2 "seed wants a decimal integer" run --seed 0x10
 expect_exit 2 "seed wants a decimal integer" run --seed "= 5"
 expect_exit 2 "seed wants a decimal integer" run --seed 18446744073709551616
 expect_exit 2 "is a directory, not a curve" run --specimen csv:/tmp
-expect_exit 2 "longer than 4096 bytes" run --specimen csv:/dev/zero
+expect_exit 2 "line 1: a NUL byte" run --specimen csv:/dev/zero
 
 # params lists the keys scripts rely on
 $T params >"$tmp/params" 2>&1

@@ -121,17 +121,24 @@ static void test_input_is_bounded_and_named(void **state)
     (void)state;
     csv_curve_t c;
     char err[256];
-    /* /dev/zero: one endless line, refused at the bound (it grew to 24 GB) */
+    /* /dev/zero: no text, refused at its first byte (it grew to 24 GB) */
     assert_int_equal(csv_curve_load(&c, "/dev/zero", err, sizeof err), -1);
-    if (!strstr(err, "line 1: longer than 4096 bytes"))
+    if (!strstr(err, "line 1: a NUL byte"))
         fail_msg("/dev/zero: %s", err);
+    /* an endless line, refused at the bound */
+    static char longline[5001];
+    memset(longline, 'x', 5000);
+    assert_int_equal(csv_curve_load(&c, write_file(longline), err, sizeof err), -1);
+    unlink(path);
+    if (!strstr(err, "line 1: longer than 4096 bytes"))
+        fail_msg("long line: %s", err);
     /* a directory is not an empty file */
     assert_int_equal(csv_curve_load(&c, "/tmp", err, sizeof err), -1);
     if (!strstr(err, "is a directory"))
         fail_msg("/tmp: %s", err);
     /* a step of no width to speak of (the plant's force became NaN) */
     expect_error("elongation_mm,force_n\n0,0\n1e-320,1\n", "does not rise by 1 pm at least");
-    /* a NUL inside a field is not part of a number */
+    /* a NUL byte: no text file, refused with its line (csvio's line loop) */
     static const char nul[] = "elongation_mm,force_n\n0,0\n0.1,1\0002\n";
     strcpy(path, "/tmp/test_csv_XXXXXX");
     int nfd = mkstemp(path);
@@ -140,7 +147,7 @@ static void test_input_is_bounded_and_named(void **state)
     close(nfd);
     assert_int_equal(csv_curve_load(&c, path, err, sizeof err), -1);
     unlink(path);
-    if (!strstr(err, "line 3, column force_n") || !strstr(err, "is not a number"))
+    if (!strstr(err, "line 3: a NUL byte"))
         fail_msg("NUL: %s", err);
     /* too large a number is out of range; a subnormal one is a number */
     expect_error("elongation_mm,force_n\n0,0\n0.1,1e400\n", "'1e400' is out of range");
