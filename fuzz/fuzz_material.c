@@ -4,13 +4,13 @@
  * refused file says why and leaves the keys byte for byte as they were; a
  * taken one leaves every DEM key within its range, and what material_write()
  * writes of it reads back to the same values. */
-#define _GNU_SOURCE                          /* memfd_create */
+#define _GNU_SOURCE /* memfd_create, for fuzz_file.h: before the first header */
 #include <stdint.h>                          /* uint8_t */
 #include <stdio.h>                           /* snprintf, fmemopen */
 #include <stdlib.h>                          /* abort */
 #include <string.h>                          /* memcmp */
-#include <sys/mman.h>                        /* memfd_create */
-#include <unistd.h>                          /* write, close */
+#include <unistd.h>                          /* close */
+#include "fuzz/fuzz_file.h"                    /* fuzz_as_file */
 #include "host/specimen/specimen_material.h" /* material_apply, material_write */
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -35,25 +35,12 @@ int specimen_dem_preset_apply(const char *preset, hparams_t *p, const bool *user
     return 0;
 }
 
-static int as_file(const uint8_t *data, size_t size, char *path, size_t n)
-{
-    int fd = memfd_create("material", 0);
-    if (fd < 0)
-        return -1;
-    if (size > 0 && write(fd, data, size) != (ssize_t)size) {
-        close(fd);
-        return -1;
-    }
-    snprintf(path, n, "/proc/self/fd/%d", fd);
-    return fd;
-}
-
 static hparams_t given, taken, again;
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     char path[64], err[512] = "";
-    int fd = as_file(data, size, path, sizeof path);
+    int fd = fuzz_as_file(data, size, path, sizeof path);
     if (fd < 0)
         return 0;
     hparams_defaults(&given);
@@ -77,7 +64,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fclose(mem);
     if (len <= 0 || (size_t)len >= sizeof text)
         return 0;
-    fd = as_file((const uint8_t *)text, (size_t)len, path, sizeof path);
+    fd = fuzz_as_file((const uint8_t *)text, (size_t)len, path, sizeof path);
     if (fd < 0)
         return 0;
     hparams_defaults(&again);

@@ -6,42 +6,23 @@
  * "FILE: ..."); a taken one leaves every key in its range (settings_check
  * passes), and what method_write() writes of it loads back to the same
  * values (a saved method round-trips). */
-#define _GNU_SOURCE             /* memfd_create */
+#define _GNU_SOURCE /* memfd_create, for fuzz_file.h: before the first header */
 #include <stdint.h>             /* uint8_t */
 #include <stdio.h>              /* snprintf, fmemopen */
 #include <stdlib.h>             /* abort */
 #include <string.h>             /* memcmp */
-#include <sys/mman.h>           /* memfd_create */
-#include <unistd.h>             /* write, close */
+#include <unistd.h>             /* close */
+#include "fuzz/fuzz_file.h"       /* fuzz_as_file */
 #include "host/common/method.h" /* method_load, method_write */
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-/* The bytes as a file: its path, or "" when the memfd could not be made. */
-static int as_file(const uint8_t *data, size_t size, char *path, size_t n)
-{
-    int fd = memfd_create("method", 0);
-    if (fd < 0)
-        return -1;
-    size_t done = 0;
-    while (done < size) {
-        ssize_t w = write(fd, data + done, size - done);
-        if (w <= 0) {
-            close(fd);
-            return -1;
-        }
-        done += (size_t)w;
-    }
-    snprintf(path, n, "/proc/self/fd/%d", fd);
-    return fd;
-}
 
 static settings_t given, loaded, again;
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     char path[64], err[512] = "";
-    int fd = as_file(data, size, path, sizeof path);
+    int fd = fuzz_as_file(data, size, path, sizeof path);
     if (fd < 0)
         return 0;
     settings_defaults(&given);
@@ -69,7 +50,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fclose(mem);
     if (len <= 0 || (size_t)len >= sizeof text)
         return 0;
-    fd = as_file((const uint8_t *)text, (size_t)len, path, sizeof path);
+    fd = fuzz_as_file((const uint8_t *)text, (size_t)len, path, sizeof path);
     if (fd < 0)
         return 0;
     settings_defaults(&again);

@@ -4,12 +4,12 @@
  * plan says why; a taken one is within the reader's own bounds (factors,
  * levels, sets, responses, replicates at least 1), its design makes at least
  * one group, and every group's level of every factor is one of its levels. */
-#define _GNU_SOURCE          /* memfd_create */
+#define _GNU_SOURCE /* memfd_create, for fuzz_file.h: before the first header */
 #include <stdint.h>          /* uint8_t */
 #include <stdio.h>           /* snprintf */
 #include <stdlib.h>          /* abort */
-#include <sys/mman.h>        /* memfd_create */
-#include <unistd.h>          /* write, close */
+#include <unistd.h>          /* close */
+#include "fuzz/fuzz_file.h"    /* fuzz_as_file */
 #include "host/series/plan.h" /* plan_load, plan_groups, plan_group_levels */
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -18,15 +18,10 @@ static plan_t plan;
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    int fd = memfd_create("plan", 0);
+    char path[64], err[512] = "";
+    int fd = fuzz_as_file(data, size, path, sizeof path);
     if (fd < 0)
         return 0;
-    if (size > 0 && write(fd, data, size) != (ssize_t)size) {
-        close(fd);
-        return 0;
-    }
-    char path[64], err[512] = "";
-    snprintf(path, sizeof path, "/proc/self/fd/%d", fd);
     int rc = plan_load(&plan, path, err, sizeof err);
     close(fd);
     if (rc != 0) {
