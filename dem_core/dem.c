@@ -142,6 +142,7 @@ void dem_destroy(dem_t *d)
     free(d->brk_idx);
     free(d->brk_mode);
     free(d->scratch);
+    free(d->tslot);
     free(d->ps);
     dem_force_blocks_free(d);
     dem_pairs_free(&d->bonds);
@@ -240,9 +241,10 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
     dem_simd_t path;
     if (dem_simd_from_env(&path, err, err_len) != 0)
         return NULL;
-    dem_t *d = calloc(1, sizeof *d);
+    dem_t *d = aligned_alloc(_Alignof(dem_t), sizeof *d); /* lines of their own */
     if (d == NULL)
         goto oom;
+    memset(d, 0, sizeof *d);
     d->cfg = *cfg;
     d->path = path;
     dem_pairs_init(&d->bonds, cfg->bond_model == DEM_BOND_PARALLEL ? DEM_PAIRS_PBOND : DEM_PAIRS_BOND);
@@ -271,11 +273,12 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
     d->nbond = calloc(n, sizeof *d->nbond);
     d->mark = calloc(n, sizeof *d->mark);
     d->kin_live = calloc(n, sizeof *d->kin_live);
+    d->tslot = aligned_alloc(64, (size_t)d->threads_max * sizeof *d->tslot);
     d->ps = aligned_alloc(64, DEM_PS_STRIDE * sizeof(double) * (n ? n : 1));
     d->dref_w = calloc(n, sizeof *d->dref_w); /* 0: damping from rest until told */
     d->ke_term = calloc(n, sizeof *d->ke_term);
     if (!d->group || !d->orig || !d->slot || !d->nbond || !d->mark || !d->kin_live || !d->ps ||
-        !d->dref_w || !d->ke_term)
+        !d->dref_w || !d->ke_term || !d->tslot)
         goto oom;
     /* Free particles first, then each group's members; input order within each. */
     size_t at = 0;
@@ -375,25 +378,26 @@ void dem_group_set_motion(dem_t *d, int g, const double vel[3], const double spi
 void dem_group_displacement(const dem_t *d, int g, double u[3])
 {
     for (int k = 0; k < 3; k++)
-        u[k] = (g >= 0 && g < DEM_MAX_GROUPS) ? d->gu[g][k] : 0.0;
+        u[k] = (g >= 0 && g < DEM_MAX_GROUPS) ? d->grp[g].gu[k] : 0.0;
 }
 
 void dem_group_force(const dem_t *d, int g, double f[3])
 {
     for (int k = 0; k < 3; k++)
-        f[k] = (g >= 0 && g < DEM_MAX_GROUPS) ? d->gf[g][k] : 0.0;
+        f[k] = (g >= 0 && g < DEM_MAX_GROUPS) ? d->grp[g].gf[k] : 0.0;
 }
 
 void dem_group_force_mean(const dem_t *d, int g, double f[3])
 {
     for (int k = 0; k < 3; k++)
         f[k] = (g >= 0 && g < DEM_MAX_GROUPS && d->gf_steps > 0)
-                   ? d->gf_sum[g][k] / (double)d->gf_steps : 0.0;
+                   ? d->grp[g].gf_sum[k] / (double)d->gf_steps : 0.0;
 }
 
 void dem_group_force_reset(dem_t *d)
 {
-    memset(d->gf_sum, 0, sizeof d->gf_sum);
+    for (int g = 0; g < DEM_MAX_GROUPS; g++)
+        memset(d->grp[g].gf_sum, 0, sizeof d->grp[g].gf_sum);
     d->gf_steps = 0;
 }
 
@@ -438,66 +442,179 @@ void dem_particle_set_motion(dem_t *d, size_t id, const double vel[3], const dou
     d->wz[i] = spin ? spin[2] : 0.0;
 }
 
-/* Forces at the present positions, from zero: free particles and the group
- * members in touch; then the bonds that broke are retired and the reactions on
- * the groups summed. With energy, the strain energy at these positions is
- * summed on the way (strain_next_j), which saves the step that wants it a
- * pass of its own over every pair. */
-static void compute_forces(dem_t *d, bool energy)
+/* Whether the bonds go through the contact bonds' blocks, on the threads;
+ * parallel bonds have a serial pass of their own. */
+static bool bonds_in_blocks(const dem_t *d)
 {
-    /* The free particles' sums were cleared by the kick that used them (or
-     * at creation); the contact-bond pass clears the group members' on the
-     * thread that owns them. */
-    if (d->cfg.bond_model == DEM_BOND_PARALLEL || d->bonds.n == 0)
-        dem_force_clear_members(d);
-    d->contacts = 0;
-    d->nbrk = 0;
-    double e2 = 0.0, *strain2 = energy ? &e2 : NULL;
-    if (d->cfg.bond_model == DEM_BOND_PARALLEL)
-        dem_force_bonds_parallel(d, strain2);
-    else
-        dem_force_bonds_contact(d, strain2);
-    dem_force_contacts(d, &d->broken, strain2);
-    dem_force_contacts(d, &d->nbr, strain2);
-    if (energy)
-        d->strain_next_j = 0.5 * e2;
-    if (d->nbrk > 0)
-        dem_bonds_retire(d);
+    return d->cfg.bond_model != DEM_BOND_PARALLEL && d->blocks != NULL && d->bonds.n > 0;
+}
+
+/* Everything, on one thread. */
+static dem_share_t share_all(const dem_t *d)
+{
+    return (dem_share_t){ 0U, (uint32_t)d->nfree, ~0U };
+}
+
+/* The contact list of one split between nt threads: thread t's part of the
+ * broken bonds and of the neighbour pairs. */
+static void contacts_share(dem_t *d, int t, int nt)
+{
+    dem_pairs_t *lists[2] = { &d->broken, &d->nbr };
+    size_t touching = 0;
+    for (int l = 0; l < 2; l++) {
+        const size_t n = lists[l]->n;
+        touching += dem_force_contacts(d, lists[l], n * (size_t)t / (size_t)nt,
+                                       n * (size_t)(t + 1) / (size_t)nt);
+    }
+    d->tslot[t].touching = touching;
+}
+
+/* Forces at the present positions, phase 1 of thread t of nt: its bond
+ * blocks (the free spheres' sums were cleared by the kick that used them, or
+ * at creation; each slab clears the group members it owns) and its part of
+ * the contacts. With energy, the bonds' strain energy is summed on the way. */
+static void forces_apart(dem_t *d, int t, int nt, bool energy)
+{
+    if (bonds_in_blocks(d)) {
+        dem_force_bonds_contact(d, t, nt, energy);
+    } else if (t == 0) { /* the parallel bonds, on the first thread */
+        dem_force_clear_members(d, ~0U);
+        d->strain_bonds2 = 0.0;
+        if (d->cfg.bond_model == DEM_BOND_PARALLEL)
+            dem_force_bonds_parallel(d, energy ? &d->strain_bonds2 : NULL);
+    }
+    contacts_share(d, t, nt);
+}
+
+/* Phase 2, once every thread's phase 1 is done: each sphere of own gets the
+ * spills owed to it in block order, then the contacts in list order (broken
+ * bonds first); the groups of own sum their reactions, in member order (and,
+ * in a step, add them to the sums since the last dem_group_force_reset). */
+static void forces_owed(dem_t *d, int t, int nt, const dem_share_t *own, bool step)
+{
+    if (bonds_in_blocks(d))
+        dem_force_bonds_gather(d, t, nt, own);
+    dem_force_contacts_add(d, &d->broken, own);
+    dem_force_contacts_add(d, &d->nbr, own);
     double gf[DEM_MAX_GROUPS][3] = { { 0.0 } };
     for (size_t q = 0; q < d->nkin_live; q++) {
-        size_t i = d->kin_live[q];
-        int g = d->group[i];
+        const size_t i = d->kin_live[q];
+        const int g = d->group[i];
+        if (!(own->groups >> g & 1U))
+            continue;
         gf[g][0] += d->fx[i];
         gf[g][1] += d->fy[i];
         gf[g][2] += d->fz[i];
     }
-    memcpy(d->gf, gf, sizeof d->gf);
+    for (int g = 0; g < DEM_MAX_GROUPS; g++) {
+        if (!(own->groups >> g & 1U))
+            continue;
+        for (int k = 0; k < 3; k++) {
+            d->grp[g].gf[k] = gf[g][k];
+            if (step)
+                d->grp[g].gf_sum[k] += gf[g][k];
+        }
+    }
+}
+
+/* Phase 3, on one thread after phase 1: the breaks in block order, the
+ * count of contacts, with energy the strain energy at these positions
+ * (strain_next_j: the step that wants it is spared a pass of its own over
+ * every pair). */
+static void forces_tally(dem_t *d, int nt, bool energy)
+{
+    double e2 = d->strain_bonds2;
+    if (bonds_in_blocks(d))
+        e2 = 0.0 + dem_force_bonds_finish(d, nt, energy);
+    d->contacts = 0;
+    for (int t = 0; t < nt; t++)
+        d->contacts += d->tslot[t].touching;
+    if (energy) {
+        e2 = dem_force_contacts_strain(&d->broken, e2);
+        e2 = dem_force_contacts_strain(&d->nbr, e2);
+        d->strain_next_j = 0.5 * e2;
+    }
+}
+
+/* Forces at the present positions, from zero, on one thread (a new model). */
+static void compute_forces(dem_t *d, bool energy)
+{
+    const dem_share_t all = share_all(d);
+    forces_apart(d, 0, 1, energy);
+    forces_owed(d, 0, 1, &all, false);
+    forces_tally(d, 1, energy);
+    if (d->nbrk > 0)
+        dem_bonds_retire(d); /* d->nbrk back to 0 */
 }
 
 /* One step is kick (with the forces at x(n)), drift to x(n+1), forces at x(n+1):
  * the leapfrog form of velocity Verlet. Between steps positions and forces agree,
- * and velocities are those of the last drift. */
+ * and velocities are those of the last drift.
+ *
+ * All the steps of a call run in one parallel region: each thread kicks the
+ * spheres its slabs own, and after a barrier (every position new) runs its
+ * blocks and its part of the contacts; after a second barrier each thread
+ * adds what its own spheres are owed, which are all that its next kick
+ * reads. Only a step with a break (the bonds move between lists) or a
+ * neighbour-list rebuild has more, one thread working between two barriers.
+ * Each sphere gets its sums in an order fixed by the model, so any thread
+ * count gives the same bits. */
 void dem_step(dem_t *d, long nsteps, bool energy)
 {
     const double t0 = d->adapt.on ? dem_wall_s() : 0.0;
-    for (long s = 0; s < nsteps; s++) {
-        const bool e = energy && s == nsteps - 1;
-        if (e) /* at x(n), with the kick's kinetic: found by the last step's force pass */
-            d->energy.strain_j = nsteps > 1 ? d->strain_next_j : dem_force_strain_energy(d);
-        double vmax = dem_integrate(d, e);
-        d->time += d->dt;
-        d->steps++;
-        d->travel_m += vmax * d->dt;
-        /* Rebuild once some particle may have used half the skin. A failed
-         * rebuild (out of memory) keeps the old list and tries again next step. */
-        if (2.0 * d->travel_m > d->skin_m)
-            (void)dem_neigh_build(d);
-        compute_forces(d, energy && s == nsteps - 2);
-        for (int g = 0; g < DEM_MAX_GROUPS; g++)
-            for (int k = 0; k < 3; k++)
-                d->gf_sum[g][k] += d->gf[g][k];
-        d->gf_steps++;
+    if (energy && nsteps == 1) /* at x(n): no force pass before it to sum it */
+        d->energy.strain_j = dem_force_strain_energy(d);
+#pragma omp parallel num_threads(d->threads) if (d->threads > 1)
+    {
+#ifdef _OPENMP
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#else
+        const int t = 0, nt = 1;
+#endif
+        double travel_m = d->travel_m; /* each thread's copy: the same sums */
+        for (long s = 0; s < nsteps; s++) {
+            const bool e = energy && s == nsteps - 1;
+            if (t == 0 && e && nsteps > 1) /* at x(n): found by the last step's force pass */
+                d->energy.strain_j = d->strain_next_j;
+            const dem_share_t own = nt > 1 ? dem_force_thread_share(d, t, nt) : share_all(d);
+            d->tslot[t].vmax2 = dem_integrate(d, &own, e);
+#pragma omp barrier
+            double vmax2 = 0.0;
+            for (int u = 0; u < nt; u++)
+                vmax2 = d->tslot[u].vmax2 > vmax2 ? d->tslot[u].vmax2 : vmax2;
+            travel_m += sqrt(vmax2) * d->dt;
+            if (t == 0) {
+                dem_integrate_finish(d, e);
+                d->time += d->dt;
+                d->steps++;
+                d->travel_m = travel_m;
+            }
+            /* Rebuild once some particle may have used half the skin. A failed
+             * rebuild (out of memory) keeps the old list and tries again next step. */
+            if (2.0 * travel_m > d->skin_m) {
+                if (t == 0)
+                    (void)dem_neigh_build(d);
+#pragma omp barrier
+                travel_m = d->travel_m;
+            }
+            const bool e_next = energy && s == nsteps - 2;
+            forces_apart(d, t, nt, e_next);
+#pragma omp barrier
+            forces_owed(d, t, nt, &own, true);
+            if (t == 0)
+                forces_tally(d, nt, e_next);
+            /* The breaks: in the blocks' lists, or in d->nbrk (parallel bonds),
+             * both written before the last barrier and left alone until the
+             * next. */
+            if (bonds_in_blocks(d) ? dem_force_bonds_broke(d, nt) : d->nbrk > 0) {
+#pragma omp barrier
+                if (t == 0)
+                    dem_bonds_retire(d); /* d->nbrk back to 0 */
+#pragma omp barrier
+            }
+        }
     }
+    d->gf_steps += (uint64_t)nsteps;
     if (d->adapt.on)
         dem_threads_adapt(d, nsteps, dem_wall_s() - t0);
 }
@@ -568,15 +685,14 @@ double dem_group_response(dem_t *d, int g, int axis, double delta_m, long n)
         memcpy(w, parr[a], np * sizeof *w);
     for (int l = 0; l < 3; l++)
         w = dem_pairs_state_save(lists[l], w);
-    double gv[DEM_MAX_GROUPS][3], gw[DEM_MAX_GROUPS][3], gu[DEM_MAX_GROUPS][3];
-    double gvl[DEM_MAX_GROUPS][3], gwl[DEM_MAX_GROUPS][3], gf[DEM_MAX_GROUPS][3], gfs[DEM_MAX_GROUPS][3];
+    double gv[DEM_MAX_GROUPS][3], gw[DEM_MAX_GROUPS][3];
+    double gvl[DEM_MAX_GROUPS][3], gwl[DEM_MAX_GROUPS][3];
+    dem_group_state_t grp[DEM_MAX_GROUPS];
     memcpy(gv, d->gv, sizeof gv);
     memcpy(gw, d->gw, sizeof gw);
-    memcpy(gu, d->gu, sizeof gu);
     memcpy(gvl, d->gv_last, sizeof gvl);
     memcpy(gwl, d->gw_last, sizeof gwl);
-    memcpy(gf, d->gf, sizeof gf);
-    memcpy(gfs, d->gf_sum, sizeof gfs);
+    memcpy(grp, d->grp, sizeof grp);
     const uint64_t gf_steps = d->gf_steps, steps = d->steps, rebuilds = d->rebuilds;
     const double time = d->time, travel = d->travel_m;
     const dem_energy_t energy = d->energy;
@@ -590,7 +706,7 @@ double dem_group_response(dem_t *d, int g, int axis, double delta_m, long n)
     double f[3];
     dem_group_force_mean(d, g, f);
     const int clean = d->broken.n == no && d->rebuilds == rebuilds;
-    double k = clean ? -(f[axis] - gf[g][axis]) / delta_m : NAN;
+    double k = clean ? -(f[axis] - grp[g].gf[axis]) / delta_m : NAN;
     if (clean) {
         const double *r = save;
         for (size_t a = 0; a < npa; a++, r += np)
@@ -599,11 +715,9 @@ double dem_group_response(dem_t *d, int g, int axis, double delta_m, long n)
             r = dem_pairs_state_load(lists[l], r);
         memcpy(d->gv, gv, sizeof gv);
         memcpy(d->gw, gw, sizeof gw);
-        memcpy(d->gu, gu, sizeof gu);
         memcpy(d->gv_last, gvl, sizeof gvl);
         memcpy(d->gw_last, gwl, sizeof gwl);
-        memcpy(d->gf, gf, sizeof gf);
-        memcpy(d->gf_sum, gfs, sizeof gfs);
+        memcpy(d->grp, grp, sizeof grp);
         d->gf_steps = gf_steps;
         d->steps = steps;
         d->time = time;
@@ -663,9 +777,9 @@ void dem_particle(const dem_t *d, size_t id, dem_particle_t *p)
     int g = d->group[i];
     if (i >= d->nfree) {
         /* Members that are not live wait for the next rebuild: place them now. */
-        p->pos[0] = d->x0[i - d->nfree] + d->gu[g][0];
-        p->pos[1] = d->y0[i - d->nfree] + d->gu[g][1];
-        p->pos[2] = d->z0[i - d->nfree] + d->gu[g][2];
+        p->pos[0] = d->x0[i - d->nfree] + d->grp[g].gu[0];
+        p->pos[1] = d->y0[i - d->nfree] + d->grp[g].gu[1];
+        p->pos[2] = d->z0[i - d->nfree] + d->grp[g].gu[2];
     } else {
         p->pos[0] = d->x[i];
         p->pos[1] = d->y[i];

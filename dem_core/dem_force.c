@@ -17,9 +17,6 @@
 #include <string.h>         /* memcpy */
 #include "dem_internal.h"   /* struct dem, dem_pairs_t, dem_bond_block_t */
 #include "dem_vec.h"        /* vd4, vd8: the portable vector types */
-#ifdef _OPENMP
-#include <omp.h>            /* omp_get_thread_num */
-#endif
 
 /* Records a bond that broke in this step (dem_bonds_retire takes it after the loop). */
 static void note_break(dem_t *d, size_t k, uint8_t mode)
@@ -216,11 +213,12 @@ static records_fn records_writer(const dem_t *d)
     return vector_paths[d->path].records;
 }
 
-void dem_force_clear_members(dem_t *d)
+void dem_force_clear_members(dem_t *d, unsigned groups)
 {
     for (size_t q = 0; q < d->nkin_live; q++) {
         const size_t i = d->kin_live[q];
-        d->fx[i] = d->fy[i] = d->fz[i] = d->tx[i] = d->ty[i] = d->tz[i] = 0.0;
+        if (groups >> d->group[i] & 1U)
+            d->fx[i] = d->fy[i] = d->fz[i] = d->tx[i] = d->ty[i] = d->tz[i] = 0.0;
     }
 }
 
@@ -305,9 +303,10 @@ int dem_force_blocks_make(dem_t *d)
     const size_t nblocks = (d->bonds.n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK;
     d->nblocks = nblocks;
     d->slab_blocks = nblocks > DEM_SLABS ? (nblocks + DEM_SLABS - 1) / DEM_SLABS : 1;
-    d->blocks = calloc(nblocks ? nblocks : 1, sizeof *d->blocks);
+    d->blocks = aligned_alloc(_Alignof(dem_bond_block_t), (nblocks ? nblocks : 1) * sizeof *d->blocks);
     if (d->blocks == NULL)
         return -1;
+    memset(d->blocks, 0, (nblocks ? nblocks : 1) * sizeof *d->blocks);
     for (size_t q = 0; q < nblocks; q++) {
         /* At most one spill per bond's j and one per run of i. */
         d->blocks[q].spill_p = malloc(2 * DEM_BOND_BLOCK * sizeof *d->blocks[q].spill_p);
@@ -316,6 +315,18 @@ int dem_force_blocks_make(dem_t *d)
             return -1;
     }
     order_bonds(d);
+    /* Each group's members to the slab of its first bond (the last slab where
+     * it has none): a grip's to the slab of the spheres beside it. */
+    const size_t slabs = (nblocks + d->slab_blocks - 1) / d->slab_blocks;
+    for (int g = 0; g < DEM_MAX_GROUPS; g++)
+        d->member_slab[g] = slabs > 0 ? slabs - 1 : 0;
+    for (size_t k = d->bonds.n; k-- > 0;) {
+        const uint32_t i = d->bonds.i[k], j = d->bonds.j[k];
+        if (j >= d->nfree)
+            d->member_slab[d->group[j]] = k / DEM_BOND_BLOCK / d->slab_blocks;
+        if (i >= d->nfree)
+            d->member_slab[d->group[i]] = k / DEM_BOND_BLOCK / d->slab_blocks;
+    }
     return 0;
 }
 
@@ -343,6 +354,8 @@ static inline void spill(dem_bond_block_t *blk, uint32_t p, double fx, double fy
 {
     const size_t e = blk->nspill++;
     double *v = blk->spill_v + 6 * e;
+    blk->spill_lo = p < blk->spill_lo ? p : blk->spill_lo;
+    blk->spill_hi = p + 1 > blk->spill_hi ? p + 1 : blk->spill_hi;
     blk->spill_p[e] = p;
     v[0] = fx;
     v[1] = fy;
@@ -353,17 +366,17 @@ static inline void spill(dem_bond_block_t *blk, uint32_t p, double fx, double fy
 }
 
 static void scatter_block(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a, size_t k0,
-                          size_t k1, uint32_t lo, uint32_t hi)
+                          size_t k1, const dem_share_t *own)
 {
     const dem_pairs_t *b = &d->bonds;
     double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
     double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
-    const uint32_t span = hi - lo;
+    const uint32_t lo = own->lo, span = own->span;
     uint32_t cur = b->i[k0];
     double sfx = 0.0, sfy = 0.0, sfz = 0.0, stx = 0.0, sty = 0.0, stz = 0.0;
 #define FLUSH_RUN()                                                                                \
     do {                                                                                           \
-        if (cur - lo < span) {                                                                     \
+        if (dem_share_owns(d, own, cur)) {                                                         \
             fx[cur] += sfx;                                                                        \
             fy[cur] += sfy;                                                                        \
             fz[cur] += sfz;                                                                        \
@@ -390,7 +403,7 @@ static void scatter_block(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a,
         stx += ai * qx;
         sty += ai * qy;
         stz += ai * qz;
-        if (j - lo < span) {
+        if (j - lo < span || dem_share_owns(d, own, j)) {
             fx[j] -= Fx;
             fy[j] -= Fy;
             fz[j] -= Fz;
@@ -406,19 +419,23 @@ static void scatter_block(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a,
 #undef FLUSH_RUN
 }
 
-/* The spills of every block, in block order, to the spheres in [p0, p1): each
- * thread those it owns once every block has run (the order each sphere sees
- * is the block order, whoever adds). */
-static void add_spills(dem_t *d, size_t nblocks, uint32_t p0, uint32_t p1)
+/* The spills of blocks [q0, q1), in block order, to the spheres of a share:
+ * each thread those it owns once every block has run (the order each sphere
+ * sees is the block order, whoever adds). */
+static void add_spills(dem_t *d, size_t q0, size_t q1, const dem_share_t *own)
 {
     double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
     double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
-    const uint32_t span = p1 - p0;
-    for (size_t q = 0; q < nblocks; q++) {
+    const uint32_t free_hi = own->lo + own->span, nfree = (uint32_t)d->nfree;
+    for (size_t q = q0; q < q1; q++) {
         const dem_bond_block_t *blk = &d->blocks[q];
+        const bool to_free = blk->spill_lo < free_hi && blk->spill_hi > own->lo;
+        const bool to_members = own->groups != 0U && blk->spill_hi > nfree;
+        if (!to_free && !to_members)
+            continue; /* none of its spills is ours: its list stays in the other core */
         for (size_t e = 0; e < blk->nspill; e++) {
             const uint32_t p = blk->spill_p[e];
-            if (p - p0 >= span)
+            if (!dem_share_owns(d, own, p))
                 continue;
             const double *v = blk->spill_v + 6 * e;
             fx[p] += v[0];
@@ -431,6 +448,32 @@ static void add_spills(dem_t *d, size_t nblocks, uint32_t p0, uint32_t p1)
     }
 }
 
+/* The contact bonds' blocks left after breaks (parallel bonds have none). */
+static size_t active_blocks(const dem_t *d)
+{
+    return d->blocks != NULL ? (d->bonds.n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK : 0;
+}
+
+/* What the slabs [s0, s1) own together: the free spheres from the first's lo
+ * to the next slab's (the last slab left after breaks: to the last free
+ * one), and the members of the groups given to any of them (those of a slab
+ * gone with its bonds go to the last). */
+static dem_share_t slab_share(const dem_t *d, size_t s0, size_t s1)
+{
+    const size_t nb = active_blocks(d), sb = d->slab_blocks, slabs = (nb + sb - 1) / sb;
+    const uint32_t nfree = (uint32_t)d->nfree;
+    uint32_t lo = d->blocks[s0 * sb].lo, hi = s1 < slabs ? d->blocks[s1 * sb].lo : nfree;
+    lo = lo < nfree ? lo : nfree;
+    hi = hi < nfree ? hi : nfree;
+    dem_share_t s = { lo, hi - lo, 0U };
+    for (int g = 0; g < DEM_MAX_GROUPS; g++) {
+        const size_t m = d->member_slab[g] < slabs ? d->member_slab[g] : slabs - 1;
+        if (m >= s0 && m < s1)
+            s.groups |= 1U << g;
+    }
+    return s;
+}
+
 /* Both passes of block q, on whichever thread runs it. */
 static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bool strain)
 {
@@ -438,11 +481,6 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
     dem_bond_block_t *blk = &d->blocks[q];
     const size_t k0 = q * DEM_BOND_BLOCK;
     const size_t k1 = k0 + DEM_BOND_BLOCK < b->n ? k0 + DEM_BOND_BLOCK : b->n;
-    /* The spheres of the block's slab (the last slab left after breaks owns
-     * every sphere from its lo up). */
-    const size_t s0 = q / d->slab_blocks * d->slab_blocks, s1 = s0 + d->slab_blocks;
-    const uint32_t lo = d->blocks[s0].lo;
-    const uint32_t hi = s1 * DEM_BOND_BLOCK < b->n ? d->blocks[s1].lo : (uint32_t)d->n;
     double *o = scratch; /* indexed by the bond number: offset so k0 lands at 0 */
     const bond_pass_t a = {
         .bi = b->i, .bj = b->j, .x = d->x, .y = d->y, .z = d->z,
@@ -458,6 +496,8 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
     };
     blk->nbrk = 0;
     blk->nspill = 0;
+    blk->spill_lo = UINT32_MAX;
+    blk->spill_hi = 0;
     if (strain)
         for (unsigned l = 0; l < 16; l++)
             blk->strain[l] = 0.0;
@@ -467,14 +507,10 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
     bond_pass_c(blk, &a, k, k1);
     if (blk->nbrk > 0)
         unbond_flagged(d, blk, &a);
-    scatter_block(d, blk, &a, k0, k1, lo, hi);
+    const dem_share_t own = slab_share(d, q / d->slab_blocks, q / d->slab_blocks + 1);
+    scatter_block(d, blk, &a, k0, k1, &own);
 }
 
-/* The contact bonds' blocks left after breaks (parallel bonds have none). */
-static size_t active_blocks(const dem_t *d)
-{
-    return d->blocks != NULL ? (d->bonds.n + DEM_BOND_BLOCK - 1) / DEM_BOND_BLOCK : 0;
-}
 
 /* The blocks [b0, b1) thread t of n runs: whole slabs, contiguous shares,
  * the first slabs % n threads one more. */
@@ -487,56 +523,92 @@ static void thread_blocks(const dem_t *d, int t, int n, size_t *b0, size_t *b1)
     *b1 = s1 * sb < nb ? s1 * sb : nb;
 }
 
-void dem_force_thread_spheres(const dem_t *d, int t, int n, size_t *p0, size_t *p1)
+dem_share_t dem_force_thread_share(const dem_t *d, int t, int n)
 {
-    const size_t nb = active_blocks(d);
-    if ((nb + d->slab_blocks - 1) / d->slab_blocks < (size_t)n) {
-        /* fewer slabs than threads (parallel bonds: none): even shares */
-        *p0 = d->n * (size_t)t / (size_t)n;
-        *p1 = d->n * (size_t)(t + 1) / (size_t)n;
-        return;
+    const size_t nb = active_blocks(d), sb = d->slab_blocks;
+    if ((nb + sb - 1) / sb < (size_t)n) {
+        /* fewer slabs than threads (parallel bonds: none): even shares of the
+         * free spheres, the members to the last thread */
+        const uint32_t p0 = (uint32_t)(d->nfree * (size_t)t / (size_t)n);
+        const uint32_t p1 = (uint32_t)(d->nfree * (size_t)(t + 1) / (size_t)n);
+        return (dem_share_t){ p0, p1 - p0, t == n - 1 ? ~0U : 0U };
     }
     size_t b0, b1;
     thread_blocks(d, t, n, &b0, &b1);
-    *p0 = t == 0 ? 0 : d->blocks[b0].lo;
-    *p1 = b1 < nb ? d->blocks[b1].lo : d->n;
+    dem_share_t s = slab_share(d, b0 / sb, (b1 + sb - 1) / sb);
+    if (t == 0) { /* from the first sphere */
+        s.span += s.lo;
+        s.lo = 0;
+    }
+    return s;
 }
 
 /* Bonds go through both passes a block at a time, so that pass 1's output is
  * still in the first-level cache when pass 2 reads it; the blocks run on the
- * model's threads, each sphere summed by the one block that owns it. Each
- * thread takes a contiguous share of the blocks, and the kick-drift gives it
- * the spheres those blocks own (dem_force_thread_spheres): a sphere's forces,
- * velocity and record then stay in one core's caches from step to step. */
-__attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2)
+ * model's threads, each sphere summed by the one slab that owns it. Each
+ * thread takes a contiguous share of the slabs, and the kick-drift gives it
+ * the spheres they own (dem_force_thread_share): a sphere's forces, velocity
+ * and record then stay in one core's caches from step to step. */
+__attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, int t, int nt, bool strain)
 {
     /* The records are up to date: the kick-drift writes the free spheres' and
      * the group members' in touch, as does a neighbour-list rebuild. */
     const bond_pass_fn vec = vector_pass(d);
-    const bool strain = strain2 != NULL;
-    const size_t nblocks = active_blocks(d);
-#pragma omp parallel num_threads(d->threads) if (d->threads > 1 && nblocks > 1)
-    {
-#ifdef _OPENMP
-        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#else
-        const int t = 0, nt = 1;
-#endif
-        double *scratch = d->scratch + (size_t)t * 8 * DEM_BOND_BLOCK;
-        size_t b0, b1, p0 = 0, p1 = d->n;
-        thread_blocks(d, t, nt, &b0, &b1);
-        if (b1 == nblocks && b1 > b0) /* the last slab owns the group members */
-            dem_force_clear_members(d);
-        for (size_t q = b0; q < b1; q++)
-            bond_block(d, q, scratch, vec, strain);
-        if (nt > 1) {
-            dem_force_thread_spheres(d, t, nt, &p0, &p1);
-#pragma omp barrier
-        }
-        add_spills(d, nblocks, (uint32_t)p0, (uint32_t)p1);
+    double *scratch = d->scratch + (size_t)t * 8 * DEM_BOND_BLOCK;
+    size_t b0, b1;
+    thread_blocks(d, t, nt, &b0, &b1);
+    if (b1 > b0) { /* the members its slabs own, before their bonds add to them */
+        const size_t sb = d->slab_blocks;
+        dem_force_clear_members(d, slab_share(d, b0 / sb, (b1 + sb - 1) / sb).groups);
     }
+    for (size_t q = b0; q < b1; q++)
+        bond_block(d, q, scratch, vec, strain);
+    /* What the others read of these blocks after the barrier, in this
+     * thread's slot: which slabs spilled beyond its share (the others look
+     * at no other block of its), whether a bond broke. */
+    dem_thread_slot_t *slot = &d->tslot[t];
+    slot->spill_out = 0;
+    slot->broke = false;
+    const dem_share_t own = nt > 1 ? dem_force_thread_share(d, t, nt)
+                                   : (dem_share_t){ 0U, (uint32_t)d->nfree, ~0U };
+    for (size_t q = b0; q < b1; q++) {
+        const dem_bond_block_t *blk = &d->blocks[q];
+        const bool local = blk->spill_lo >= own.lo && blk->spill_hi <= own.lo + own.span;
+        if (blk->nspill > 0 && !local)
+            slot->spill_out |= 1U << (q / d->slab_blocks);
+        slot->broke = slot->broke || blk->nbrk > 0;
+    }
+}
+
+void dem_force_bonds_gather(dem_t *d, int t, int nt, const dem_share_t *own)
+{
+    for (int u = 0; u < nt; u++) {
+        size_t b0, b1;
+        thread_blocks(d, u, nt, &b0, &b1);
+        if (u == t) {
+            add_spills(d, b0, b1, own);
+            continue;
+        }
+        const uint32_t out = d->tslot[u].spill_out, sb = (uint32_t)d->slab_blocks;
+        for (size_t s = b0 / sb; out != 0U && s * sb < b1; s++) /* in block order */
+            if (out >> s & 1U)
+                add_spills(d, s * sb, (s + 1) * sb < b1 ? (s + 1) * sb : b1, own);
+    }
+}
+
+bool dem_force_bonds_broke(const dem_t *d, int nt)
+{
+    for (int u = 0; u < nt; u++)
+        if (d->tslot[u].broke)
+            return true;
+    return false;
+}
+
+double dem_force_bonds_finish(dem_t *d, int nt, bool strain)
+{
     /* In block order: the breaks (ascending, as dem_bonds_retire wants them), the
      * strain energy's lane sums. */
+    const size_t nblocks = strain || dem_force_bonds_broke(d, nt) ? active_blocks(d) : 0;
     double u2 = 0.0, fs2 = 0.0;
     for (size_t q = 0; q < nblocks; q++) {
         const dem_bond_block_t *blk = &d->blocks[q];
@@ -548,8 +620,7 @@ __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, double *strain2
                 fs2 += blk->strain[8 + l];
             }
     }
-    if (strain)
-        *strain2 += d->cfg.kn_n_per_m * u2 + fs2 / d->cfg.ks_n_per_m;
+    return strain ? d->cfg.kn_n_per_m * u2 + fs2 / d->cfg.ks_n_per_m : 0.0;
 }
 
 __attribute__((noinline)) void dem_force_bonds_parallel(dem_t *d, double *strain2)
@@ -664,20 +735,24 @@ __attribute__((noinline)) void dem_force_bonds_parallel(dem_t *d, double *strain
         *strain2 = e;
 }
 
-__attribute__((noinline)) void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2)
+/* The contacts [k0, k1) of a list at the present positions: each pair's law,
+ * its shear history carried on, its result left in the pair's output fields
+ * for dem_force_contacts_add. Each pair alone: any split gives the same bits.
+ * Returns how many touch. */
+__attribute__((noinline)) size_t dem_force_contacts(dem_t *d, dem_pairs_t *p, size_t k0, size_t k1)
 {
-    double e = strain2 != NULL ? *strain2 : 0.0;
     const double kn = d->cfg.kn_n_per_m, ks = d->cfg.ks_n_per_m, mu = d->cfg.friction;
     const double dt = d->dt, ksdt = ks * dt, hdt = 0.5 * dt;
     const double *restrict x = d->x, *restrict y = d->y, *restrict z = d->z;
     size_t touching = 0;
-    for (size_t k = 0; k < p->n; k++) {
+    for (size_t k = k0; k < k1; k++) {
         const uint32_t i = p->i[k], j = p->j[k];
         const double ex = x[j] - x[i], ey = y[j] - y[i], ez = z[j] - z[i];
         const double d2 = ex * ex + ey * ey + ez * ez, rest = p->rest[k];
         if (d2 >= rest * rest) {
             /* Apart: the contact and its shear history are gone. */
             p->fsx[k] = p->fsy[k] = p->fsz[k] = 0.0;
+            p->touch[k] = 0;
             continue;
         }
         touching++;
@@ -704,29 +779,56 @@ __attribute__((noinline)) void dem_force_contacts(dem_t *d, dem_pairs_t *p, doub
         fsz += om * cz + ksdt * (vrz - vn * nz);
         unbonded(mu, &fn, &fsx, &fsy, &fsz);
         const double u = dist - rest;
-        if (strain2 != NULL && u < 0.0)
-            e += kn * u * u + (fsx * fsx + fsy * fsy + fsz * fsz) / ks;
+        p->touch[k] = u < 0.0 ? 2 : 1;
+        p->oe[k] = kn * u * u + (fsx * fsx + fsy * fsy + fsz * fsz) / ks;
         p->fsx[k] = fsx;
         p->fsy[k] = fsy;
         p->fsz[k] = fsz;
-        const double Fx = fn * nx + fsx, Fy = fn * ny + fsy, Fz = fn * nz + fsz;
-        d->fx[i] += Fx;
-        d->fy[i] += Fy;
-        d->fz[i] += Fz;
-        d->fx[j] -= Fx;
-        d->fy[j] -= Fy;
-        d->fz[j] -= Fz;
-        const double qx = ny * fsz - nz * fsy, qy = nz * fsx - nx * fsz, qz = nx * fsy - ny * fsx;
-        d->tx[i] += ai * qx;
-        d->ty[i] += ai * qy;
-        d->tz[i] += ai * qz;
-        d->tx[j] += aj * qx;
-        d->ty[j] += aj * qy;
-        d->tz[j] += aj * qz;
+        p->ofx[k] = fn * nx + fsx;
+        p->ofy[k] = fn * ny + fsy;
+        p->ofz[k] = fn * nz + fsz;
+        p->oqx[k] = ny * fsz - nz * fsy;
+        p->oqy[k] = nz * fsx - nx * fsz;
+        p->oqz[k] = nx * fsy - ny * fsx;
+        p->oai[k] = ai;
+        p->oaj[k] = aj;
     }
-    d->contacts += touching;
-    if (strain2 != NULL)
-        *strain2 = e;
+    return touching;
+}
+
+void dem_force_contacts_add(dem_t *d, const dem_pairs_t *p, const dem_share_t *own)
+{
+    double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
+    double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
+    for (size_t k = 0; k < p->n; k++) {
+        if (p->touch[k] == 0)
+            continue;
+        const uint32_t i = p->i[k], j = p->j[k];
+        if (dem_share_owns(d, own, i)) {
+            fx[i] += p->ofx[k];
+            fy[i] += p->ofy[k];
+            fz[i] += p->ofz[k];
+            tx[i] += p->oai[k] * p->oqx[k];
+            ty[i] += p->oai[k] * p->oqy[k];
+            tz[i] += p->oai[k] * p->oqz[k];
+        }
+        if (dem_share_owns(d, own, j)) {
+            fx[j] -= p->ofx[k];
+            fy[j] -= p->ofy[k];
+            fz[j] -= p->ofz[k];
+            tx[j] += p->oaj[k] * p->oqx[k];
+            ty[j] += p->oaj[k] * p->oqy[k];
+            tz[j] += p->oaj[k] * p->oqz[k];
+        }
+    }
+}
+
+double dem_force_contacts_strain(const dem_pairs_t *p, double e)
+{
+    for (size_t k = 0; k < p->n; k++)
+        if (p->touch[k] == 2)
+            e += p->oe[k];
+    return e;
 }
 
 /* Elastic energy of every bond and contact at the present positions:

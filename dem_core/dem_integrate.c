@@ -6,9 +6,6 @@
 #include <stdbool.h>        /* bool */
 #include <string.h>         /* memcpy */
 #include "dem_internal.h"   /* struct dem, dem_member_follow, dem_force_records */
-#ifdef _OPENMP
-#include <omp.h>            /* omp_get_thread_num */
-#endif
 
 /* One velocity component's kick with Cundall's damping, -alpha |F| sign(v),
  * where v is the full-step estimate v(n-1/2) + dt/2 a(n): F (1 - alpha sign(F v)). */
@@ -109,83 +106,80 @@ static kick_drift_fn kick_drift_of(dem_simd_t path)
  * when the bond pass's records are written from them. */
 #define KICK_CHUNK 256
 
-/* Kick and drift of everything free, the group members following their
- * groups. Returns the largest speed (for the list's travel bound). */
-__attribute__((noinline)) double dem_integrate(dem_t *d, bool energy)
+/* The reference velocity of the damping (ra + w rd, from the groups
+ * dem_set_damping_reference named), and the largest speed squared of a group
+ * with members. */
+static void groups_now(const dem_t *d, double ra[3], double rd[3], double *gvmax2)
 {
-    const size_t nf = d->nfree;
-    double ra[3] = { 0.0, 0.0, 0.0 }, rd[3] = { 0.0, 0.0, 0.0 };
+    for (int k = 0; k < 3; k++)
+        ra[k] = rd[k] = 0.0;
     if (d->dref_w != NULL) {
         for (int k = 0; k < 3; k++) {
             ra[k] = d->gv[d->dref_a][k];
             rd[k] = d->gv[d->dref_b][k] - ra[k];
         }
     }
+    *gvmax2 = 0.0;
+    for (int g = 0; g < DEM_MAX_GROUPS; g++) {
+        double v2 = 0.0;
+        for (int k = 0; k < 3; k++)
+            v2 += d->gv[g][k] * d->gv[g][k];
+        if (d->gstart[g + 1] > d->gstart[g] && v2 > *gvmax2)
+            *gvmax2 = v2;
+    }
+}
+
+__attribute__((noinline)) double dem_integrate(dem_t *d, const dem_share_t *own, bool energy)
+{
+    double ra[3], rd[3], gvmax2;
+    groups_now(d, ra, rd, &gvmax2);
 #define PARTICLE_ARRAYS                                                                            \
     d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz, d->fx, d->fy, d->fz, d->tx, d->ty, \
         d->tz, d->inv_m, d->inv_i, d->dref_w
     const double dt = d->dt, alpha = d->cfg.damping;
     const kick_drift_fn kd = kick_drift_of(d->path);
     double *ke = energy ? d->ke_term : NULL;
-    /* The groups move first: their members' new state is set below by the
-     * thread that owns them. */
-    double gvmax2 = 0.0;
-    for (int g = 0; g < DEM_MAX_GROUPS; g++) {
-        double v2 = 0.0;
-        for (int k = 0; k < 3; k++) {
-            d->gu[g][k] += d->dt * d->gv[g][k];
-            v2 += d->gv[g][k] * d->gv[g][k];
-        }
-        if (d->gstart[g + 1] > d->gstart[g] && v2 > gvmax2)
-            gvmax2 = v2;
+    /* Its groups move first: their members' new state is set below. */
+    for (int g = 0; g < DEM_MAX_GROUPS; g++)
+        if (own->groups >> g & 1U)
+            for (int k = 0; k < 3; k++)
+                d->grp[g].gu[k] += dt * d->gv[g][k];
+    /* The free spheres chunk by chunk, then the members. */
+    double vmax2 = gvmax2; /* a maximum: the same in any order */
+    const size_t p0 = own->lo, p1 = (size_t)own->lo + own->span;
+    for (size_t c0 = p0; c0 < p1; c0 += KICK_CHUNK) {
+        const size_t c1 = p1 - c0 < KICK_CHUNK ? p1 : c0 + KICK_CHUNK;
+        const double v2 = kd(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd, ke);
+        vmax2 = v2 > vmax2 ? v2 : vmax2;
+        dem_force_records(d, c0, c1);
     }
-    double vmax2 = 0.0; /* a maximum: the same in any order */
-#pragma omp parallel num_threads(d->threads) if (d->threads > 1 && nf > KICK_CHUNK) \
-    reduction(max : vmax2)
-    {
-#ifdef _OPENMP
-        const bool last = omp_get_thread_num() == omp_get_num_threads() - 1;
-#else
-        const bool last = true;
-#endif
-        /* Each thread the free spheres its bond blocks own, chunk by chunk. */
-        size_t p0 = 0, p1 = nf;
-#ifdef _OPENMP
-        if (omp_get_num_threads() > 1)
-            dem_force_thread_spheres(d, omp_get_thread_num(), omp_get_num_threads(), &p0, &p1);
-#endif
-        p1 = p1 < nf ? p1 : nf;
-        for (size_t c0 = p0; c0 < p1; c0 += KICK_CHUNK) {
-            const size_t c1 = p1 - c0 < KICK_CHUNK ? p1 : c0 + KICK_CHUNK;
-            const double v2 = kd(c0, c1, dt, alpha, PARTICLE_ARRAYS, ra, rd, ke);
-            vmax2 = v2 > vmax2 ? v2 : vmax2;
-            dem_force_records(d, c0, c1);
-        }
-        /* The group members in touch follow their groups, on the last thread:
-         * they are the last spheres, which its bond blocks own, so their state
-         * stays in its core's caches. They carry the velocity of the drift they
-         * just made: the force laws read it as the motion since the last step,
-         * as they do for free ones. */
-        if (last) {
-            for (size_t q = 0; q < d->nkin_live; q++) {
-                const size_t i = d->kin_live[q];
-                dem_member_follow(d, i, d->gv[d->group[i]], d->gw[d->group[i]]);
-                dem_force_records(d, i, i + 1);
-            }
-        }
-    }
-    vmax2 = gvmax2 > vmax2 ? gvmax2 : vmax2;
 #undef PARTICLE_ARRAYS
+    /* The group members in touch follow their groups, each on the thread
+     * whose bond blocks own it, so that its state stays in that core's
+     * caches. They carry the velocity of the drift they just made: the force
+     * laws read it as the motion since the last step, as they do for free
+     * ones. */
+    for (size_t q = 0; q < d->nkin_live && own->groups != 0U; q++) {
+        const size_t i = d->kin_live[q];
+        if (!(own->groups >> d->group[i] & 1U))
+            continue;
+        dem_member_follow(d, i, d->gv[d->group[i]], d->gw[d->group[i]]);
+        dem_force_records(d, i, i + 1);
+    }
+    return vmax2;
+}
+
+void dem_integrate_finish(dem_t *d, bool energy)
+{
     if (energy) {
         /* 1/2 m v(n-1/2).v(n+1/2): the leapfrog's own kinetic energy at step n,
          * which it conserves exactly for linear springs. */
         double ke_sum = 0.0;
-        for (size_t i = 0; i < nf; i++)
+        for (size_t i = 0; i < d->nfree; i++)
             ke_sum += d->ke_term[i];
         d->energy.kinetic_j = 0.5 * ke_sum;
         d->energy.kinetic_real_j = 0.5 * ke_sum / d->cfg.mass_scale;
     }
     memcpy(d->gv_last, d->gv, sizeof d->gv_last);
     memcpy(d->gw_last, d->gw, sizeof d->gw_last);
-    return sqrt(vmax2);
 }

@@ -16,26 +16,31 @@
 #define DEM_BOND_BLOCK 512
 
 /* Consecutive blocks make a slab, at most DEM_SLABS of them in a model: a
- * slab owns the spheres from its first block's lo to the next slab's, and it
- * alone adds to them (one thread runs a slab's blocks in order); a share for
- * a sphere of another slab is spilled. A slab several times as long as the
+ * slab owns the free spheres from its first block's lo to the next slab's,
+ * and the members of the groups whose first bond is in it (the spheres are
+ * numbered along the specimen, so a grip's members go to the slab beside
+ * them); it alone adds to them (one thread runs a slab's blocks in order);
+ * a share for a sphere of another slab is spilled. A slab several times as long as the
  * reach of a bond along the sphere order keeps the spills few in any model
  * (53 000 finer spheres: 72 % of the bonds reach beyond a one-block owner,
  * 8 % beyond their 15-block slab). The slab size
  * is the model's, not the thread count's: so are the sums. */
 #define DEM_SLABS 16
+_Static_assert(DEM_SLABS <= 32, "a thread's slabs are a 32-bit mask");
 
 /* A block of contact bonds [q * DEM_BOND_BLOCK, ...) and what its last pass
- * left for the serial end of the step. */
+ * left for the serial end of the step. What the pass writes starts a cache
+ * line of its own: the threads read the other blocks' first line each step. */
 typedef struct {
     uint32_t lo;              /* its first (least) i when the bonds were ordered */
+    uint32_t *spill_p;        /* sphere of each spill */
+    double *spill_v;          /* force x y z, torque x y z of each */
+    _Alignas(64) size_t nspill; /* shares of spheres it does not own, in its order */
+    uint32_t spill_lo, spill_hi; /* the least and one past the greatest sphere of those */
     size_t nbrk;              /* its bonds at a strength, ascending */
+    double strain[16];        /* its strain energy lane sums: u^2 by lane, then fs^2 */
     uint32_t brk_idx[DEM_BOND_BLOCK];
     uint8_t brk_mode[DEM_BOND_BLOCK];
-    size_t nspill;            /* shares of spheres it does not own, in its order */
-    uint32_t *spill_p;        /* sphere of each */
-    double *spill_v;          /* force x y z, torque x y z of each */
-    double strain[16];        /* its strain energy lane sums: u^2 by lane, then fs^2 */
 } dem_bond_block_t;
 
 /* The automatic thread count's windows, in steps: it uses the faster count
@@ -48,6 +53,14 @@ typedef struct {
 #define ADAPT_USE_MAX 256000
 #define ADAPT_TRY_STEPS 200
 
+/* What one thread of a step tells the others, a cache line of its own. */
+typedef struct {
+    _Alignas(64) double vmax2; /* the largest speed squared of its kick-drift */
+    size_t touching;          /* contacts in touch in its share of the lists */
+    uint32_t spill_out;       /* its slabs (bit s) with a block that spilled beyond its share */
+    bool broke;               /* a bond of its blocks at its strength */
+} dem_thread_slot_t;
+
 /* The automatic thread count (config threads 0): per-step wall time on one
  * thread [0] and on threads_max [1], over windows of steps. */
 typedef struct {
@@ -57,6 +70,14 @@ typedef struct {
     uint64_t win_steps, use_steps;
     uint64_t steps_on[2];
 } dem_thread_adapt_t;
+
+/* What a step writes of a group, on the thread that owns its members: lines
+ * of its own, so that no two threads write one line. */
+typedef struct {
+    _Alignas(64) double gu[3]; /* displacement since the start */
+    double gf[3];             /* the members' reaction at the last step's end */
+    double gf_sum[3];         /* gf summed since the last dem_group_force_reset */
+} dem_group_state_t;
 
 struct dem {
     dem_config_t cfg;
@@ -81,40 +102,53 @@ struct dem {
     uint32_t *kin_live;
     size_t nkin_live;
     /* groups */
-    double gv[DEM_MAX_GROUPS][3], gw[DEM_MAX_GROUPS][3], gu[DEM_MAX_GROUPS][3];
-    double gv_last[DEM_MAX_GROUPS][3], gw_last[DEM_MAX_GROUPS][3]; /* of the last drift */
-    double gf[DEM_MAX_GROUPS][3], gf_sum[DEM_MAX_GROUPS][3];
-    uint64_t gf_steps;
+    double gv[DEM_MAX_GROUPS][3], gw[DEM_MAX_GROUPS][3]; /* as the caller set them */
+    dem_group_state_t grp[DEM_MAX_GROUPS];
     /* pairs */
     dem_pairs_t bonds, broken, nbr, nbr_spare;
     size_t bonds_made, broken_tension, broken_shear;
     uint32_t *adj_start, *adj; /* every pair ever bonded (CSR), kept out of nbr */
     /* neighbour list */
     dem_grid_t grid;
-    double skin_m, travel_m;  /* skin; bound on any particle's travel since the build */
+    double skin_m;            /* skin */
     double r_max;
-    uint64_t rebuilds;
-    size_t contacts;          /* unbonded pairs in touch, last step */
-    /* time */
     double dt, dt_crit1;      /* step; critical step at mass scale 1 */
-    double time;
-    uint64_t steps;
-    dem_energy_t energy;
     dem_bond_block_t *blocks; /* the contact bonds' blocks (bonds only ever get fewer) */
     size_t nblocks;
     size_t slab_blocks;       /* blocks per slab (DEM_SLABS) */
+    size_t member_slab[DEM_MAX_GROUPS]; /* the slab that owns each group's members */
     double *scratch;          /* bond pass outputs: 8 per bond of a block, one block per thread */
     double *ps;               /* vector bond pass: each sphere's x y z vx vy vz wx wy as one line */
-    double strain_next_j;     /* strain energy found by the last force pass that was asked */
     dem_simd_t path;          /* the instruction set of the hot passes (dem_simd.h) */
     int threads;              /* threads of the next steps (1 or threads_max) */
     int threads_max;          /* the configured count, or every core */
     dem_thread_adapt_t adapt; /* the automatic thread count's measurements */
+    dem_thread_slot_t *tslot; /* one per thread of threads_max */
+    /* What one thread writes every step (the others read it after a barrier
+     * at most): after everything the threads read each step, from a cache
+     * line of its own. */
+    _Alignas(64) double time;
+    uint64_t steps;
+    double travel_m;          /* bound on any particle's travel since the list's build */
+    uint64_t rebuilds;
+    size_t contacts;          /* unbonded pairs in touch, last step */
+    uint64_t gf_steps;        /* steps summed in the groups' gf_sum */
+    double strain_next_j;     /* strain energy found by the last force pass that was asked */
+    double strain_bonds2;     /* the parallel bonds' twice strain energy, of that pass */
+    dem_energy_t energy;
+    double gv_last[DEM_MAX_GROUPS][3], gw_last[DEM_MAX_GROUPS][3]; /* of the last drift */
     /* scratch for breaks found in one step */
     uint32_t *brk_idx;
     uint8_t *brk_mode;
     size_t nbrk, brk_cap;
 };
+
+/* The spheres a thread (or a slab) owns: the free ones [lo, lo + span) and the
+ * members of the groups in the mask (bit g: group g). */
+typedef struct dem_share {
+    uint32_t lo, span;
+    unsigned groups;
+} dem_share_t;
 
 /* The record of sphere i in ps: DEM_PS_STRIDE doubles from DEM_PS_STRIDE * i
  * (wz stays in its array: eight doubles are one cache line). */
@@ -126,9 +160,9 @@ static inline void dem_member_follow(dem_t *d, size_t i, const double v[3], cons
 {
     const int g = d->group[i];
     const size_t m = i - d->nfree;
-    d->x[i] = d->x0[m] + d->gu[g][0];
-    d->y[i] = d->y0[m] + d->gu[g][1];
-    d->z[i] = d->z0[m] + d->gu[g][2];
+    d->x[i] = d->x0[m] + d->grp[g].gu[0];
+    d->y[i] = d->y0[m] + d->grp[g].gu[1];
+    d->z[i] = d->z0[m] + d->grp[g].gu[2];
     d->vx[i] = v[0];
     d->vy[i] = v[1];
     d->vz[i] = v[2];
@@ -149,23 +183,48 @@ int dem_bonds_make(dem_t *d, uint64_t seed);
  * broken list. */
 void dem_bonds_retire(dem_t *d);
 
-/* dem_integrate.c: kick (with the forces of the last step) and drift of every
- * free particle, the group members in touch following their groups. Returns
- * the largest speed (for the list's travel bound). With energy, the kinetic
- * energy goes to d->energy. */
-double dem_integrate(dem_t *d, bool energy);
+/* dem_integrate.c: kick (with the forces of the last step) and drift of the
+ * free spheres a share owns, its groups moved and their members in touch
+ * following them. Returns the largest speed squared, groups included (for the
+ * list's travel bound). With energy, each sphere's kinetic term goes to
+ * d->ke_term. dem_integrate_finish, on one thread once every share is done:
+ * with energy, the kinetic energy to d->energy; the groups' motion of the
+ * drift kept (gv_last). */
+double dem_integrate(dem_t *d, const dem_share_t *own, bool energy);
+void dem_integrate_finish(dem_t *d, bool energy);
 
 /* dem_threads.c: the automatic thread count told that nsteps took seconds
  * (it may change d->threads); the clock it is measured with. */
 void dem_threads_adapt(dem_t *d, long nsteps, double seconds);
 double dem_wall_s(void);
 
-/* dem_force.c: forces and torques of every pair of a list added into f/t.
- * Where strain2 is not NULL, each pair's twice elastic energy (as
- * dem_force_strain_energy counts it, after this step's breaks) is added to *strain2. */
-void dem_force_bonds_contact(dem_t *d, double *strain2);
+/* dem_force.c: the force pass of a step, in the phases of dem_step: threads
+ * apart, then, once every thread's first phase is done, each adding what its
+ * spheres are owed.
+ * - dem_force_bonds_contact: thread t of nt runs its share of the contact
+ *   bonds' blocks (its slabs' members cleared first); with strain, each block
+ *   sums its bonds' twice elastic energy by lane.
+ * - dem_force_bonds_gather: the spills to the spheres of thread t's share,
+ *   in block order (of the other threads' blocks, only those that spilled
+ *   beyond their own thread's share).
+ * - dem_force_bonds_broke: whether any block of the nt threads found a bond
+ *   at its strength.
+ * - dem_force_bonds_finish (one thread, after every block): the breaks to
+ *   d->brk_idx in block order; the strain energy's sum (0 without strain).
+ * - dem_force_bonds_parallel: the parallel bonds, on one thread, straight into
+ *   f/t; with strain2, their twice energy added to *strain2.
+ * - dem_force_contacts: the contacts [k0, k1) of a list, each left in its
+ *   pair; how many touch. dem_force_contacts_add: those the spheres of own
+ *   are owed, in list order. dem_force_contacts_strain: e plus the twice
+ *   energy of every compressed contact, in list order. */
+void dem_force_bonds_contact(dem_t *d, int t, int nt, bool strain);
+void dem_force_bonds_gather(dem_t *d, int t, int nt, const dem_share_t *own);
+bool dem_force_bonds_broke(const dem_t *d, int nt);
+double dem_force_bonds_finish(dem_t *d, int nt, bool strain);
 void dem_force_bonds_parallel(dem_t *d, double *strain2);
-void dem_force_contacts(dem_t *d, dem_pairs_t *p, double *strain2);
+size_t dem_force_contacts(dem_t *d, dem_pairs_t *p, size_t k0, size_t k1);
+void dem_force_contacts_add(dem_t *d, const dem_pairs_t *p, const dem_share_t *own);
+double dem_force_contacts_strain(const dem_pairs_t *p, double e);
 /* The elastic energy of every bond and contact at the present positions, in a
  * pass of its own. */
 double dem_force_strain_energy(const dem_t *d);
@@ -174,11 +233,16 @@ double dem_force_strain_energy(const dem_t *d);
  * its fields). 0, or -1 when out of memory. */
 int dem_force_blocks_make(dem_t *d);
 void dem_force_blocks_free(dem_t *d);
-/* The spheres [p0, p1) thread t of n integrates: those its share of the bond
- * blocks owns. */
-void dem_force_thread_spheres(const dem_t *d, int t, int n, size_t *p0, size_t *p1);
-/* The group members in touch: their force and torque sums set to zero. */
-void dem_force_clear_members(dem_t *d);
+static inline bool dem_share_owns(const dem_t *d, const dem_share_t *s, uint32_t p)
+{
+    return p - s->lo < s->span || (p >= d->nfree && (s->groups >> d->group[p] & 1U));
+}
+/* The spheres thread t of n integrates and sums the spills of: those its
+ * share of the bond blocks owns. */
+dem_share_t dem_force_thread_share(const dem_t *d, int t, int n);
+/* The group members in touch of the groups in the mask: their force and
+ * torque sums set to zero. */
+void dem_force_clear_members(dem_t *d, unsigned groups);
 /* The vector bond pass's records of spheres [i0, i1) from their arrays (none
  * where the scalar pass runs). */
 void dem_force_records(dem_t *d, size_t i0, size_t i1);

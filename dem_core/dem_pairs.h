@@ -24,6 +24,7 @@
 #define DEM_PAIRS_IN_PBOND (1u << DEM_PAIRS_PBOND)
 #define DEM_PAIRS_IN_BROKEN (1u << DEM_PAIRS_BROKEN)
 #define DEM_PAIRS_IN_ID (DEM_PAIRS_IN_BONDS | DEM_PAIRS_IN_BROKEN)
+#define DEM_PAIRS_IN_TOUCH ((1u << DEM_PAIRS_CONTACT) | (1u << DEM_PAIRS_BROKEN))
 
 /* Every field: X(type, name, kinds that have it, spring state). Spring state
  * (double) is what the force passes change every step: dem_group_response
@@ -49,6 +50,18 @@
     X(double, mby, DEM_PAIRS_IN_PBOND, 1)                                                          \
     X(double, mbz, DEM_PAIRS_IN_PBOND, 1)                                                          \
     X(double, mt, DEM_PAIRS_IN_PBOND, 1)     /* twisting moment on i, along the axis */            \
+    /* contacts (neighbour pairs, broken bonds): the last force pass's result, */                 \
+    /* computed on any thread and added to the spheres by the threads that own them */            \
+    X(uint8_t, touch, DEM_PAIRS_IN_TOUCH, 0) /* 0 apart, 1 in touch, 2 in touch and compressed */  \
+    X(double, ofx, DEM_PAIRS_IN_TOUCH, 0)    /* force on i (-F on j) */                            \
+    X(double, ofy, DEM_PAIRS_IN_TOUCH, 0)                                                          \
+    X(double, ofz, DEM_PAIRS_IN_TOUCH, 0)                                                          \
+    X(double, oqx, DEM_PAIRS_IN_TOUCH, 0)    /* n x Fs: times each side's lever, the torques */    \
+    X(double, oqy, DEM_PAIRS_IN_TOUCH, 0)                                                          \
+    X(double, oqz, DEM_PAIRS_IN_TOUCH, 0)                                                          \
+    X(double, oai, DEM_PAIRS_IN_TOUCH, 0)    /* lever arms of i and j */                           \
+    X(double, oaj, DEM_PAIRS_IN_TOUCH, 0)                                                          \
+    X(double, oe, DEM_PAIRS_IN_TOUCH, 0)     /* twice its strain energy, when compressed */        \
     /* broken bonds only */                                                                        \
     X(double, t_break, DEM_PAIRS_IN_BROKEN, 0) /* model time of the break */                       \
     X(uint8_t, mode, DEM_PAIRS_IN_BROKEN, 0)   /* 1 tension, 2 shear */

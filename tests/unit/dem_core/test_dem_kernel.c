@@ -13,19 +13,30 @@
 #include "dem_core/dem_simd.h"     /* dem_simd_* */
 #include "dem_core/dem_specimen.h" /* the default specimen */
 
-/* The default specimen on a path and a thread count. */
-static dem_specimen_t *specimen(dem_simd_t path, int threads)
+/* The default specimen on a path and a thread count; bond_gap < 0: the
+ * default's bonds, else bonds only across gaps of that many mean radii, and
+ * the neighbour list a mean radius beyond. */
+static dem_specimen_t *specimen_gap(dem_simd_t path, int threads, double bond_gap)
 {
     dumbbell_t g = dumbbell_default();
     dem_specimen_config_t c;
     char err[256];
     assert_int_equal(dem_specimen_preset("", &c, err, sizeof err), 0);
     c.model.threads = threads;
+    if (bond_gap >= 0.0) { /* and a skin that takes in the neighbours beyond it */
+        c.model.bond_gap = bond_gap;
+        c.model.skin = 1.0;
+    }
     dem_specimen_t *s = dem_specimen_create(&g, &c, err, sizeof err);
     assert_non_null(s);
     assert_int_equal(dem_set_simd(dem_specimen_model_mut(s), path, err, sizeof err), 0);
     assert_int_equal(dem_simd(dem_specimen_model(s)), path);
     return s;
+}
+
+static dem_specimen_t *specimen(dem_simd_t path, int threads)
+{
+    return specimen_gap(path, threads, -1.0);
 }
 
 /* Pulled hard enough to break bonds within a few hundred steps (1 mm in 40 ms:
@@ -83,15 +94,19 @@ static void path_against_reference(void **state)
     dem_specimen_destroy(vec);
 }
 
-/* Threads split the bond blocks and the kick-drift chunks; each sphere's sums
- * keep one order, so 1, 2 and 3 threads (3 does not divide the blocks evenly)
- * give the same bits, on the fastest path and on the reference. */
+/* Threads split the bond blocks' slabs, the kick-drift and the contacts; each
+ * sphere's sums keep one order, so any count gives the same bits, on the
+ * fastest path and on the reference: 2, 3 (which does not divide the 8
+ * slabs evenly), 9 (more threads than slabs: the kick-drift in even shares)
+ * and the automatic count. */
 static void any_thread_count_gives_the_same_bits(void **state)
 {
     (void)state;
     const dem_simd_t paths[] = { DEM_SIMD_SCALAR, dem_simd_best() };
+    static const int counts[] = { 0, 2, 3, 9 }; /* 0: automatic */
     for (size_t p = 0; p < sizeof paths / sizeof paths[0]; p++) {
-        for (int threads = 0; threads <= 3; threads += threads == 0 ? 2 : 1) { /* 0: automatic */
+        for (size_t c = 0; c < sizeof counts / sizeof counts[0]; c++) {
+            const int threads = counts[c];
             dem_specimen_t *one = specimen(paths[p], 1), *many = specimen(paths[p], threads);
             assert_int_equal(dem_threads(dem_specimen_model(many)),
                              threads ? threads : dem_threads_available());
@@ -100,6 +115,25 @@ static void any_thread_count_gives_the_same_bits(void **state)
             dem_specimen_destroy(many);
         }
     }
+}
+
+/* Bonds across the smallest gaps only leave unbonded neighbours in the
+ * Verlet list, which the threads share out and add as they do the broken
+ * bonds: the same bits on 2 threads as on 1, the contacts touching. */
+static void contacts_on_threads_give_the_same_bits(void **state)
+{
+    (void)state;
+    dem_specimen_t *one = specimen_gap(dem_simd_best(), 1, 0.1);
+    dem_specimen_t *two = specimen_gap(dem_simd_best(), 2, 0.1);
+    dem_stats_t st;
+    dem_stats(dem_specimen_model(two), &st);
+    print_message("%zu neighbour pairs\n", st.neighbour_pairs);
+    assert_true(st.neighbour_pairs > 100);
+    same_bits(one, two);
+    dem_stats(dem_specimen_model(two), &st);
+    assert_true(st.contacts > 0);
+    dem_specimen_destroy(one);
+    dem_specimen_destroy(two);
 }
 
 /* Parallel bonds have no blocks (their pass is scalar and serial), but the
@@ -201,6 +235,7 @@ int main(void)
         { "neon_gives_the_scalar_bits", path_against_reference, NULL, NULL,
           (void *)(intptr_t)DEM_SIMD_NEON },
         cmocka_unit_test(any_thread_count_gives_the_same_bits),
+        cmocka_unit_test(contacts_on_threads_give_the_same_bits),
         cmocka_unit_test(parallel_bonds_on_threads_give_the_same_bits),
         cmocka_unit_test(zero_threads_is_every_core),
         cmocka_unit_test(tensile_simd_is_parsed_and_refuses_clearly),
