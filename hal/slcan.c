@@ -1,8 +1,6 @@
 /* slcan.c - SLCAN (Lawicel) lines to frames and back (see slcan.h). */
 #include "slcan.h"
 
-static const char hex_digits[16] = "0123456789ABCDEF";
-
 /* 0..15, or -1 for a character that is not a hex digit (either case: the
  * Lawicel text is upper case, some tools write lower). */
 static int hex_value(char c)
@@ -71,26 +69,18 @@ slcan_status_t slcan_decode(const char *line, size_t len, struct can_frame *fram
     return SLCAN_OK;
 }
 
+/* slcan_emit's sink: the next byte of the caller's buffer */
+static void put_buffer(void *sink, char c)
+{
+    char **at = sink;
+    *(*at)++ = c;
+}
+
 size_t slcan_encode(const struct can_frame *frame, char *out)
 {
-    const bool extended = (frame->can_id & CAN_EFF_FLAG) != 0;
-    const bool remote = (frame->can_id & CAN_RTR_FLAG) != 0;
-    const uint32_t id = frame->can_id & (extended ? CAN_EFF_MASK : CAN_SFF_MASK);
-    if (frame->can_dlc > CAN_MAX_DLEN || (frame->can_id & CAN_ERR_FLAG) ||
-        (!extended && (frame->can_id & ~(CAN_RTR_FLAG)) > CAN_SFF_MASK))
+    if (!slcan_frame_ok(frame))
         return 0;
-    size_t n = 0;
-    out[n++] = extended ? (remote ? 'R' : 'T') : (remote ? 'r' : 't');
-    for (int shift = extended ? 28 : 8; shift >= 0; shift -= 4)
-        out[n++] = hex_digits[(id >> shift) & 0xFU];
-    out[n++] = (char)('0' + frame->can_dlc);
-    if (!remote)
-        for (uint32_t i = 0; i < frame->can_dlc; i++) {
-            out[n++] = hex_digits[frame->data[i] >> 4];
-            out[n++] = hex_digits[frame->data[i] & 0xFU];
-        }
-    out[n++] = '\r';
-    return n;
+    return slcan_emit(frame, put_buffer, &out);
 }
 
 void slcan_reader_init(slcan_reader_t *reader)

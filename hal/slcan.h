@@ -41,6 +41,45 @@ slcan_status_t slcan_decode(const char *line, size_t len, struct can_frame *fram
  * no SLCAN form (dlc > 8, an error frame, an id out of range). */
 size_t slcan_encode(const struct can_frame *frame, char *out);
 
+/* Does the frame have an SLCAN form? (what slcan_encode refuses with 0) */
+static inline bool slcan_frame_ok(const struct can_frame *frame)
+{
+    const bool extended = (frame->can_id & CAN_EFF_FLAG) != 0;
+    return frame->can_dlc <= CAN_MAX_DLEN && !(frame->can_id & CAN_ERR_FLAG) &&
+           (extended || (frame->can_id & ~(CAN_RTR_FLAG)) <= CAN_SFF_MASK);
+}
+
+/* The one definition of the line's text: each character of a frame that
+ * passes slcan_frame_ok, '\r' last, goes to put(sink, c); returns the count.
+ * Inline, so that a sink known where it is called (slcan_encode's buffer, the
+ * board's UART transmit register, hal/mps2/mps2_port.c) is inlined into the
+ * loop: the board writes the text straight to its UART, with no buffer and no
+ * call per character (docs/mcu.md, "How instructions are counted"). */
+static inline size_t slcan_emit(const struct can_frame *frame, void (*put)(void *sink, char c), void *sink)
+{
+    static const char hex[16] = { '0', '1', '2', '3', '4', '5', '6', '7',
+                                  '8', '9', 'A', 'B', 'C', 'D', 'E', 'F' };
+    const bool extended = (frame->can_id & CAN_EFF_FLAG) != 0;
+    const bool remote = (frame->can_id & CAN_RTR_FLAG) != 0;
+    const uint32_t id = frame->can_id & (extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+    put(sink, extended ? (remote ? 'R' : 'T') : (remote ? 'r' : 't'));
+    for (int shift = extended ? 28 : 8; shift >= 0; shift -= 4)
+        put(sink, hex[(id >> shift) & 0xFU]);
+    const uint32_t dlc = frame->can_dlc;
+    put(sink, (char)('0' + dlc));
+    size_t n = (extended ? 10U : 5U) + 1U;
+    if (!remote) {
+        for (uint32_t i = 0; i < dlc; i++) {
+            const uint8_t byte = frame->data[i];
+            put(sink, hex[byte >> 4]);
+            put(sink, hex[byte & 0xFU]);
+        }
+        n += 2U * dlc;
+    }
+    put(sink, '\r');
+    return n;
+}
+
 /* Lines out of a byte stream: '\r' or '\n' ends a line (empty lines are
  * skipped), BELL ('\a', an adapter's "error") is counted and dropped. */
 typedef struct {

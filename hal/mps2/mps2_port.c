@@ -1,9 +1,9 @@
 /* mps2_port.c - the board's CAN port over the UART (see mps2_port.h). */
 #include "mps2_port.h"
-#include "hal/slcan.h" /* slcan_encode */
+#include "hal/slcan.h" /* slcan_frame_ok, slcan_emit */
 #include "proto/proto.h" /* PROTO_ID_SYNC, PROTO_ID_SENSOR */
 #include "mps2_tick.h" /* mps2_tick_counter, mps2_tick_clocks */
-#include "mps2_uart.h" /* mps2_uart_write */
+#include "mps2_uart.h" /* mps2_uart_put, mps2_uart_count_tx */
 
 typedef struct {
     can_port_t port;
@@ -15,17 +15,23 @@ typedef struct {
 
 static mps2_port_t board_port;
 
+/* slcan_emit's sink: the UART's transmit register, one character at a time
+ * as the text is made (inlined: no buffer, no call per character) */
+__attribute__((always_inline)) static inline void put_uart(void *sink, char c)
+{
+    (void)sink;
+    mps2_uart_put(c);
+}
+
 static can_status_t port_send(can_port_t *port, const struct can_frame *frame)
 {
     const uint32_t t0 = mps2_tick_counter();
-    char line[SLCAN_FRAME_TEXT_MAX];
-    const size_t n = slcan_encode(frame, line);
-    if (n == 0) {
+    if (!slcan_frame_ok(frame)) {
         board_port.stats.tx_refused++;
         port->stats.tx_rejected++;
         return CAN_EINVAL;
     }
-    mps2_uart_write(line, n);
+    mps2_uart_count_tx((uint32_t)slcan_emit(frame, put_uart, 0));
     port->stats.tx_frames++;
     if (frame->can_id == PROTO_ID_SYNC)
         board_port.awaiting_sensor = true;

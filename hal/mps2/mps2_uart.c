@@ -36,12 +36,14 @@ void board_uart_rx(void)
 
 void mps2_uart_write(const char *text, size_t n)
 {
-    for (size_t i = 0; i < n; i++) {
-        while (UART_STATE & UART_STATE_TXFULL) {
-        }
-        UART_DATA = (uint8_t)text[i];
-    }
+    for (size_t i = 0; i < n; i++)
+        mps2_uart_put(text[i]);
     uart.stats.tx_bytes += (uint32_t)n;
+}
+
+void mps2_uart_count_tx(uint32_t n)
+{
+    uart.stats.tx_bytes += n;
 }
 
 const mps2_uart_stats_t *mps2_uart_stats(void)

@@ -8,6 +8,7 @@
 
 #include <stddef.h>  /* size_t */
 #include <stdint.h>  /* uint8_t, uint32_t */
+#include "mps2_regs.h" /* UART_STATE, UART_DATA */
 
 typedef struct {
     uint32_t rx_bytes;
@@ -20,5 +21,14 @@ void mps2_uart_init(void (*on_byte)(uint8_t byte));
 /* Write n bytes, waiting for the transmitter as needed (not from an interrupt). */
 void mps2_uart_write(const char *text, size_t n);
 const mps2_uart_stats_t *mps2_uart_stats(void);
+/* One byte, waiting for the transmitter: inline, for a writer that makes its
+ * text as it sends it (the SLCAN port); it counts the bytes in tx_bytes. */
+__attribute__((always_inline)) static inline void mps2_uart_put(char c)
+{
+    while (UART_STATE & UART_STATE_TXFULL) {
+    }
+    UART_DATA = (uint8_t)c;
+}
+void mps2_uart_count_tx(uint32_t n);
 
 #endif /* MPS2_UART_H */
