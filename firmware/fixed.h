@@ -69,8 +69,22 @@ static inline int64_t fx_div_round64(int64_t num, int64_t den)
     bool neg = (num < 0) != (den < 0);
     uint64_t n = num < 0 ? (uint64_t)0 - (uint64_t)num : (uint64_t)num;
     uint64_t d = den < 0 ? (uint64_t)0 - (uint64_t)den : (uint64_t)den;
-    uint64_t q = n / d;
-    if (n % d >= d - n % d) /* remainder >= half of d, without computing d/2 */
+    uint64_t q, r;
+    /* A 32-bit MCU has no 64-bit divide: its C library's takes ~100
+     * instructions. The tick's divisors are mostly powers of two (the
+     * encoder's counts per revolution, the 8-sample filter) or both sides fit
+     * 32 bits (the compliance): a shift, or one hardware divide; same result. */
+    if ((d & (d - 1U)) == 0) {
+        q = n >> __builtin_ctzll(d);
+        r = n & (d - 1U);
+    } else if (((n | d) >> 32) == 0) {
+        q = (uint32_t)n / (uint32_t)d;
+        r = (uint32_t)n - (uint32_t)q * (uint32_t)d;
+    } else {
+        q = n / d;
+        r = n % d;
+    }
+    if (r >= d - r) /* remainder >= half of d, without computing d/2 */
         q++;
     if (neg)
         return q > (uint64_t)INT64_MAX + 1U ? INT64_MIN : (int64_t)(0 - q);

@@ -46,29 +46,49 @@ static bool signal_present(const proto_signal_t *s, int32_t mux)
     return s->mux < 0 || s->mux == mux;
 }
 
+/* The payload is kept as two 32-bit halves (lo: bytes 0..3, hi: 4..7): a
+ * 32-bit MCU shifts a 64-bit value in several instructions and a call, and
+ * every signal is at most 32 bits of raw value. Same bits as one uint64. */
+
+/* The low `length` bits of v (all of them from 32 on). */
+static uint32_t low_bits(uint32_t v, uint8_t length)
+{
+    return length >= 32 ? v : v & ((1U << length) - 1U);
+}
+
 void proto_pack(const proto_message_t *msg, const int32_t *raw, struct can_frame *f)
 {
-    uint64_t payload = 0;
+    uint32_t lo = 0, hi = 0;
     int32_t mux = mux_value(msg, raw);
     for (uint8_t i = 0; i < msg->signal_count; i++) {
         const proto_signal_t *s = &msg->signals[i];
         if (!signal_present(s, mux))
             continue;
-        uint64_t mask = (s->length == 64) ? ~0ULL : ((1ULL << s->length) - 1U);
-        payload |= ((uint64_t)(uint32_t)raw[i] & mask) << s->start_bit;
+        uint32_t v = low_bits((uint32_t)raw[i], s->length);
+        if (s->start_bit >= 32) {
+            hi |= v << (s->start_bit - 32U); /* bits beyond 64 are dropped */
+        } else {
+            lo |= v << s->start_bit;
+            if (s->start_bit > 0)
+                hi |= v >> (32U - s->start_bit);
+        }
     }
     memset(f, 0, sizeof *f);
     f->can_id = msg->id;
     f->can_dlc = msg->dlc;
-    for (uint8_t b = 0; b < msg->dlc; b++)
-        f->data[b] = (uint8_t)(payload >> (8U * b));
+    for (uint8_t b = 0; b < msg->dlc && b < 8; b++)
+        f->data[b] = (uint8_t)((b < 4 ? lo : hi) >> (8U * (b & 3U)));
 }
 
 void proto_unpack(const proto_message_t *msg, const struct can_frame *f, int32_t *raw)
 {
-    uint64_t payload = 0;
-    for (uint8_t b = 0; b < f->can_dlc && b < 8; b++)
-        payload |= (uint64_t)f->data[b] << (8U * b);
+    uint32_t lo = 0, hi = 0;
+    for (uint8_t b = 0; b < f->can_dlc && b < 8; b++) {
+        if (b < 4)
+            lo |= (uint32_t)f->data[b] << (8U * b);
+        else
+            hi |= (uint32_t)f->data[b] << (8U * (b - 4U));
+    }
     /* The multiplexor is unpacked first so that the other signals know it. */
     int32_t mux = PROTO_MUX_NONE;
     for (int pass = 0; pass < 2; pass++) {
@@ -81,10 +101,12 @@ void proto_unpack(const proto_message_t *msg, const struct can_frame *f, int32_t
                 raw[i] = 0;
                 continue;
             }
-            uint64_t mask = (s->length == 64) ? ~0ULL : ((1ULL << s->length) - 1U);
-            uint32_t bits = (uint32_t)((payload >> s->start_bit) & mask);
+            uint32_t at = s->start_bit >= 32 ? hi >> (s->start_bit - 32U)
+                          : s->start_bit == 0 ? lo
+                                              : (lo >> s->start_bit) | (hi << (32U - s->start_bit));
+            uint32_t bits = low_bits(at, s->length);
             if (s->is_signed && s->length < 32 && (bits & (1U << (s->length - 1U))))
-                bits |= ~(uint32_t)mask; /* sign-extend */
+                bits |= ~((1U << s->length) - 1U); /* sign-extend */
             raw[i] = (int32_t)bits;
             if (is_switch)
                 mux = raw[i];

@@ -101,6 +101,58 @@ static void test_div_round_matches_double_reference(void **state)
     assert_int_equal(fx_div_round_sat(INT64_MIN, 3), INT32_MIN);
 }
 
+/* round(num / den), halves away from zero, by 128-bit arithmetic: the
+ * reference for fx_div_round64's three paths (a power-of-two divisor: a
+ * shift; both magnitudes below 2^32: a 32-bit divide; else 64-bit). */
+static int64_t ref_div_round(int64_t num, int64_t den)
+{
+    __int128 n = num, d = den;
+    bool neg = (n < 0) != (d < 0);
+    if (n < 0) n = -n;
+    if (d < 0) d = -d;
+    __int128 q = n / d, r = n % d;
+    if (2 * r >= d)
+        q++;
+    if (neg)
+        q = -q;
+    return q > INT64_MAX ? INT64_MAX : (q < INT64_MIN ? INT64_MIN : (int64_t)q);
+}
+
+static void test_div_round_fast_paths_match_128_bit(void **state)
+{
+    (void)state;
+    /* powers of two: the encoder's 2^20 counts a revolution, the filter's 8 */
+    assert_true(fx_div_round64(3 * 1048576 + 524288, 1048576) == 4); /* a half: away from zero */
+    assert_true(fx_div_round64(-(3 * 1048576 + 524288), 1048576) == -4);
+    assert_true(fx_div_round64(3 * 1048576 + 524287, 1048576) == 3);
+    assert_true(fx_div_round64(-20, 8) == -3);                       /* -2.5 */
+    assert_true(fx_div_round64(INT64_MIN, (int64_t)1 << 62) == -2);
+    assert_true(fx_div_round64(INT64_MIN, INT64_MIN) == 1);
+    assert_true(fx_div_round64(INT64_MAX, (int64_t)1 << 62) == 2);   /* 1.99999 */
+    assert_true(fx_div_round64(17, 1) == 17);
+    /* both below 2^32: the compliance, 11 N * 50 um/kN / 10^6 */
+    assert_true(fx_div_round64(550000000, 1000000) == 550);
+    assert_true(fx_div_round64(-1500000, 1000000) == -2);
+    assert_true(fx_div_round64(4294967295LL, 4294967294LL) == 1);
+    assert_true(fx_div_round64(2147483647LL, -4294967295LL) == 0);  /* 0.4999999998 */
+    assert_true(fx_div_round64(2147483648LL, -4294967295LL) == -1); /* just over a half */
+    /* just past 32 bits: the 64-bit path */
+    assert_true(fx_div_round64(4294967296LL + 3, 3) == 1431655766LL);
+    for (int i = 0; i < 300000; i++) {
+        int64_t num = (int64_t)(((uint64_t)(uint32_t)rnd32() << 32) | (uint32_t)rnd32()) >> (i % 64);
+        int64_t den;
+        switch (i % 4) {
+        case 0: den = (int64_t)1 << (i / 4 % 63); break;                    /* a power of two */
+        case 1: den = (rnd32() >> (i / 4 % 31)) | 1; num >>= 31 - i % 2; break; /* 32-bit sides */
+        case 2: den = -((int64_t)1 << (i / 4 % 63)); break;
+        default: den = (int64_t)(((uint64_t)(uint32_t)rnd32() << 32) | (uint32_t)rnd32()) >> (i / 4 % 64); break;
+        }
+        if (den == 0)
+            den = 3;
+        assert_true(fx_div_round64(num, den) == ref_div_round(num, den));
+    }
+}
+
 static void test_muldiv_and_q16(void **state)
 {
     (void)state;
@@ -131,6 +183,7 @@ int main(void)
         cmocka_unit_test(test_mul_saturates_and_is_exact_inside),
         cmocka_unit_test(test_div_round_halves_away_from_zero),
         cmocka_unit_test(test_div_round_matches_double_reference),
+        cmocka_unit_test(test_div_round_fast_paths_match_128_bit),
         cmocka_unit_test(test_muldiv_and_q16),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
