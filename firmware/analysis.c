@@ -255,39 +255,74 @@ static uint16_t rise_end(const analysis_t *a, uint16_t count, bool local_yield)
     return end;
 }
 
-void analysis_finish(analysis_t *a, uint8_t break_method)
+/* The job's steps, in order; each but the methods' runs in a call of its own. */
+enum {
+    JOB_NONE,
+    JOB_BREAK,          /* 1. the break point, the record completed */
+    JOB_CURVE,          /* the curve, its noise bands, the rise */
+    JOB_AUTO,           /* 2. the auto segment, a few units a tick */
+    JOB_TOE,            /*    its toe; 3. the chord */
+    JOB_REGRESSION,
+    JOB_FORCE_WINDOW,
+    JOB_MODULI,         /*    the four moduli, the selected one */
+    JOB_YIELD,          /* 4. the offset yield, a few units a tick */
+    JOB_PUT,            /* 4., 5. yield, peak and break results */
+};
+
+void analysis_finish_begin(analysis_t *a, uint8_t break_method)
 {
     if (!a->running)
         return;
     a->running = false;
-    a->final = true;
+    a->final = false;
     for (uint32_t i = 0; i < PROTO_RES_COUNT; i++)
         a->res[i] = (analysis_result_t){ 0, PROTO_METHOD_NONE, 0 };
-    if (a->samples == 0)
-        return; /* a break before any sample: nothing measured, all quality 0 */
+    a->job = (analysis_job_t){ .phase = JOB_BREAK, .break_method = break_method };
+}
 
-    const analysis_cfg_t *c = &a->cfg;
-    const int32_t L0 = c->gauge_length_um;
-    /* 1. the break point: the sample before the fall in progress, else before
-     * the largest one-reading fall in the history; the history up to it
-     * completes the record, and the curve ends with the last point that holds
-     * no later sample (a fall longer than the history is in the record) */
-    uint32_t bi = a->falling ? a->fall_index : break_index(a);
-    const analysis_sample_t br = a->falling ? a->fall_from : a->hist[bi % ANALYSIS_HISTORY];
+bool analysis_finishing(const analysis_t *a)
+{
+    return a->job.phase != JOB_NONE;
+}
+
+/* 1. the break point: the sample before the fall in progress, else before
+ * the largest one-reading fall in the history; the history up to it
+ * completes the record, and the curve ends with the last point that holds
+ * no later sample (a fall longer than the history is in the record) */
+static void job_break(analysis_t *a)
+{
+    analysis_job_t *j = &a->job;
+    j->bi = a->falling ? a->fall_index : break_index(a);
+    j->br = a->falling ? a->fall_from : a->hist[j->bi % ANALYSIS_HISTORY];
     uint32_t kept = a->hist_next < ANALYSIS_HISTORY ? a->hist_next : ANALYSIS_HISTORY;
-    for (uint32_t i = a->hist_next - kept; i <= bi; i++)
+    for (uint32_t i = a->hist_next - kept; i <= j->bi; i++)
         rec_add(&a->rec, a->hist[i % ANALYSIS_HISTORY].extension_nm, a->hist[i % ANALYSIS_HISTORY].force_mN);
     rec_flush(&a->rec);
-    a->break_tick = br.tick;
-    bool local_yield = a->yield_found && a->yield_tick <= br.tick;
+    a->break_tick = j->br.tick;
+    j->local_yield = a->yield_found && a->yield_tick <= j->br.tick;
+}
 
-    /* 2. the steepest straight segment on the raw curve; its zero-force point */
-    mod_curve_t curve = { .rec = &a->rec, .end = rec_points_through(&a->rec, bi + 1U),
-                          .band_head = noise_band(a, a->rec.head_shift), .band_tail = noise_band(a, a->rec.shift) };
-    /* windows of at most twice the ISO strain window (0.4 % at the defaults) */
-    int32_t auto_max_nm = strain_to_nm(L0, fx_sat_i32(2 * ((int64_t)c->strain_hi_ppm - c->strain_lo_ppm)));
-    a->auto_seg = mod_auto_segment(&curve, rise_end(a, curve.end, local_yield), auto_max_nm);
-    uint8_t xq = PROTO_QUALITY_CROSSHEAD | (c->compliance_nm_per_kN > 0 ? PROTO_QUALITY_COMPLIANCE : 0);
+/* 2. the steepest straight segment on the raw curve (its zero-force point
+ * next), in windows of at most twice the ISO strain window (0.4 % at the
+ * defaults) */
+static void job_curve(analysis_t *a)
+{
+    analysis_job_t *j = &a->job;
+    const analysis_cfg_t *c = &a->cfg;
+    j->curve = (mod_curve_t){ .rec = &a->rec, .end = rec_points_through(&a->rec, j->bi + 1U),
+                              .band_head = noise_band(a, a->rec.head_shift), .band_tail = noise_band(a, a->rec.shift) };
+    int32_t auto_max_nm = strain_to_nm(c->gauge_length_um, fx_sat_i32(2 * ((int64_t)c->strain_hi_ppm - c->strain_lo_ppm)));
+    mod_auto_begin(&j->m.seg, rise_end(a, j->curve.end, j->local_yield), auto_max_nm);
+}
+
+/* the toe offset and the toe compensation; 3. the chord, and the regression next */
+static void job_toe(analysis_t *a)
+{
+    analysis_job_t *j = &a->job;
+    const analysis_cfg_t *c = &a->cfg;
+    const int32_t L0 = c->gauge_length_um;
+    a->auto_seg = j->m.seg.result;
+    j->xq = PROTO_QUALITY_CROSSHEAD | (c->compliance_nm_per_kN > 0 ? PROTO_QUALITY_COMPLIANCE : 0);
     a->zero_nm = 0;
     a->toe_detected = false;
     if (a->auto_seg.status == MOD_OK) {
@@ -298,43 +333,70 @@ void analysis_finish(analysis_t *a, uint8_t break_method)
          * elongation) */
         a->toe_detected = a->auto_seg.x_start_nm > strain_to_nm(L0, c->strain_lo_ppm) && toe_nm > 0;
         put(a, PROTO_RES_TOE_OFFSET, toe_nm, PROTO_METHOD_TOE,
-            (uint8_t)(xq | force_quality(a, rec_force_to_mN(&a->rec, a->auto_seg.f_low)) |
+            (uint8_t)(j->xq | force_quality(a, rec_force_to_mN(&a->rec, a->auto_seg.f_low)) |
                       (a->toe_detected ? PROTO_QUALITY_TOE : 0)));
         if (c->toe_compensation == ANALYSIS_TOE_ALWAYS ||
             (c->toe_compensation == ANALYSIS_TOE_DETECTED && a->toe_detected)) {
-            curve.toe = true;
-            curve.toe_line = a->auto_seg.line;
-            curve.x_join_nm = a->auto_seg.x_start_nm;
+            j->curve.toe = true;
+            j->curve.toe_line = a->auto_seg.line;
+            j->curve.x_join_nm = a->auto_seg.x_start_nm;
             a->zero_nm = toe_nm;
         }
     } else {
         put_none(a, PROTO_RES_TOE_OFFSET, PROTO_METHOD_TOE,
                  a->auto_seg.status == MOD_FEW_POINTS ? PROTO_QUALITY_FEW_POINTS : 0);
     }
-    uint8_t zq = (uint8_t)(xq | (curve.toe ? PROTO_QUALITY_TOE : 0)); /* measured from the zero */
-
-    /* 3. the modulus by each method, and the selected one */
+    j->zq = (uint8_t)(j->xq | (j->curve.toe ? PROTO_QUALITY_TOE : 0)); /* measured from the zero */
     int32_t x1 = fx_sat_i32((int64_t)a->zero_nm + strain_to_nm(L0, c->strain_lo_ppm));
     int32_t x2 = fx_sat_i32((int64_t)a->zero_nm + strain_to_nm(L0, c->strain_hi_ppm));
-    a->chord = mod_chord(&curve, x1, x2);
-    a->regression = mod_regression(&curve, x1, x2);
-    a->force_window = mod_force_window(&curve, rec_force_from_mN(&a->rec, c->force_lo_mN),
-                                       rec_force_from_mN(&a->rec, c->force_hi_mN));
-    put_modulus(a, PROTO_RES_MODULUS_CHORD, &a->chord, PROTO_METHOD_CHORD, zq);
-    put_modulus(a, PROTO_RES_MODULUS_REGRESSION, &a->regression, PROTO_METHOD_REGRESSION, zq);
-    put_modulus(a, PROTO_RES_MODULUS_AUTO_SEGMENT, &a->auto_seg, PROTO_METHOD_AUTO_SEGMENT, xq);
-    put_modulus(a, PROTO_RES_MODULUS_FORCE_WINDOW, &a->force_window, PROTO_METHOD_FORCE_WINDOW, zq);
-    const mod_result_t *sel = &a->chord;
-    proto_result_index_t sel_index = PROTO_RES_MODULUS_CHORD;
+    a->chord = mod_chord(&j->curve, x1, x2);
+    mod_regression_begin(&j->m.fit, x1, x2);
+}
+
+/* the result of the method MODULUS_METHOD selects (job.sel_index) */
+static const mod_result_t *selected(const analysis_t *a)
+{
+    switch (a->job.sel_index) {
+    case PROTO_RES_MODULUS_REGRESSION: return &a->regression;
+    case PROTO_RES_MODULUS_AUTO_SEGMENT: return &a->auto_seg;
+    case PROTO_RES_MODULUS_FORCE_WINDOW: return &a->force_window;
+    default: return &a->chord;
+    }
+}
+
+/* the modulus by each method and the selected one; the offset yield next
+ * where it is needed */
+static bool job_moduli(analysis_t *a)
+{
+    analysis_job_t *j = &a->job;
+    const analysis_cfg_t *c = &a->cfg;
+    put_modulus(a, PROTO_RES_MODULUS_CHORD, &a->chord, PROTO_METHOD_CHORD, j->zq);
+    put_modulus(a, PROTO_RES_MODULUS_REGRESSION, &a->regression, PROTO_METHOD_REGRESSION, j->zq);
+    put_modulus(a, PROTO_RES_MODULUS_AUTO_SEGMENT, &a->auto_seg, PROTO_METHOD_AUTO_SEGMENT, j->xq);
+    put_modulus(a, PROTO_RES_MODULUS_FORCE_WINDOW, &a->force_window, PROTO_METHOD_FORCE_WINDOW, j->zq);
+    j->sel_index = PROTO_RES_MODULUS_CHORD;
     switch (c->modulus_method) {
-    case ANALYSIS_MODULUS_REGRESSION: sel = &a->regression; sel_index = PROTO_RES_MODULUS_REGRESSION; break;
-    case ANALYSIS_MODULUS_AUTO_SEGMENT: sel = &a->auto_seg; sel_index = PROTO_RES_MODULUS_AUTO_SEGMENT; break;
-    case ANALYSIS_MODULUS_FORCE_WINDOW: sel = &a->force_window; sel_index = PROTO_RES_MODULUS_FORCE_WINDOW; break;
+    case ANALYSIS_MODULUS_REGRESSION: j->sel_index = PROTO_RES_MODULUS_REGRESSION; break;
+    case ANALYSIS_MODULUS_AUTO_SEGMENT: j->sel_index = PROTO_RES_MODULUS_AUTO_SEGMENT; break;
+    case ANALYSIS_MODULUS_FORCE_WINDOW: j->sel_index = PROTO_RES_MODULUS_FORCE_WINDOW; break;
     default: break;
     }
-    a->res[PROTO_RES_MODULUS] = a->res[sel_index];
-
+    a->res[PROTO_RES_MODULUS] = a->res[j->sel_index];
     /* 4. yield: the local maximum, else the offset line */
+    const mod_result_t *sel = selected(a);
+    if (j->local_yield || sel->status != MOD_OK)
+        return false;
+    mod_offset_begin(&j->m.off, &sel->line, strain_to_nm(c->gauge_length_um, c->yield_offset_ppm), sel->x_start_nm);
+    return true;
+}
+
+/* 4. the yield results, 5. peak and break */
+static void job_put(analysis_t *a)
+{
+    const analysis_job_t *j = &a->job;
+    const mod_result_t *sel = selected(a);
+    const bool local_yield = j->local_yield;
+    const uint8_t zq = j->zq;
     bool have_yield = false;
     int32_t y_nm = 0, y_mN = 0;
     uint8_t y_method = local_yield ? PROTO_METHOD_LOCAL_MAXIMUM : PROTO_METHOD_OFFSET;
@@ -344,12 +406,10 @@ void analysis_finish(analysis_t *a, uint8_t break_method)
         y_nm = a->ymax_ext_nm;
         y_mN = a->ymax_mN;
         yq = 0;
-    } else if (sel->status == MOD_OK) {
-        int32_t y_force = 0; /* unset where the offset line never crosses the curve */
-        have_yield = mod_offset_crossing(&curve, &sel->line, strain_to_nm(L0, c->yield_offset_ppm), sel->x_start_nm,
-                                         &y_nm, &y_force);
-        if (have_yield)
-            y_mN = rec_force_to_mN(&a->rec, y_force);
+    } else if (j->m.off.found) { /* where the offset ran: JOB_MODULI cleared it otherwise */
+        have_yield = true;
+        y_nm = j->m.off.x_nm;
+        y_mN = rec_force_to_mN(&a->rec, j->m.off.f);
     }
     if (have_yield) {
         put(a, PROTO_RES_YIELD_STRESS, stress_Pa(a, y_mN), y_method, (uint8_t)(yq | force_quality(a, y_mN)));
@@ -364,8 +424,8 @@ void analysis_finish(analysis_t *a, uint8_t break_method)
         put_none(a, PROTO_RES_ELONGATION_AT_YIELD, y_method, why);
     }
 
-    /* 5. peak and break */
     const analysis_sample_t *pk = &a->peak;
+    const analysis_sample_t *br = &j->br;
     uint8_t fq = force_quality(a, pk->force_filt_mN);
     put(a, PROTO_RES_PEAK_FORCE, pk->force_filt_mN, PROTO_METHOD_MAXIMUM, fq);
     put(a, PROTO_RES_TENSILE_STRENGTH, stress_Pa(a, pk->force_filt_mN), PROTO_METHOD_PEAK_OVER_AREA, fq);
@@ -373,9 +433,93 @@ void analysis_finish(analysis_t *a, uint8_t break_method)
     put(a, PROTO_RES_ELONGATION_AT_PEAK, fx_sub_sat(pk->extension_nm, a->zero_nm), PROTO_METHOD_MAXIMUM, zq);
     /* the filtered force of the break point: on the same footing as the peak,
      * so never above it (the raw one carries +/-20 mN of noise) */
-    put(a, PROTO_RES_FORCE_AT_BREAK, br.force_filt_mN, break_method, fq);
-    int32_t elong_nm = fx_sub_sat(br.extension_nm, a->zero_nm);
+    put(a, PROTO_RES_FORCE_AT_BREAK, br->force_filt_mN, j->break_method, fq);
+    int32_t elong_nm = fx_sub_sat(br->extension_nm, a->zero_nm);
     put(a, PROTO_RES_ELONGATION_AT_BREAK, elong_nm, PROTO_METHOD_AT_BREAK, zq);
     put(a, PROTO_RES_STRAIN_AT_BREAK, strain_ppm(a, elong_nm), PROTO_METHOD_AT_BREAK, zq);
-    put(a, PROTO_RES_TEST_TIME, (int32_t)(br.tick - a->start_tick), PROTO_METHOD_CLOCK, 0);
+    put(a, PROTO_RES_TEST_TIME, (int32_t)(br->tick - a->start_tick), PROTO_METHOD_CLOCK, 0);
+}
+
+/* The steps between the methods: each at the start of a call only, so that
+ * a tick does one of them or a budget's worth of a method's units. */
+static bool job_fixed_step(uint8_t phase)
+{
+    return phase != JOB_AUTO && phase != JOB_REGRESSION && phase != JOB_FORCE_WINDOW && phase != JOB_YIELD;
+}
+
+bool analysis_finish_step(analysis_t *a, uint32_t budget)
+{
+    analysis_job_t *j = &a->job;
+    const uint32_t full = budget;
+    j->curve.rec = &a->rec;
+    while (j->phase != JOB_NONE && budget > 0) {
+        if (job_fixed_step(j->phase) && budget != full)
+            return false; /* in the next call */
+        switch (j->phase) {
+        case JOB_BREAK:
+            if (a->samples == 0) { /* a break before any sample: nothing measured, all quality 0 */
+                j->phase = JOB_NONE;
+                a->final = true;
+                return true;
+            }
+            job_break(a);
+            j->phase = JOB_CURVE;
+            budget = 0;
+            break;
+        case JOB_CURVE:
+            job_curve(a);
+            j->phase = JOB_AUTO;
+            budget = 0;
+            break;
+        case JOB_AUTO:
+            if (mod_auto_step(&j->m.seg, &j->curve, &budget))
+                j->phase = JOB_TOE;
+            break;
+        case JOB_TOE:
+            job_toe(a);
+            j->phase = JOB_REGRESSION;
+            budget = 0;
+            break;
+        case JOB_REGRESSION:
+            if (mod_fit_step(&j->m.fit, &j->curve, &budget)) {
+                a->regression = j->m.fit.result;
+                mod_force_window_begin(&j->m.fit, rec_force_from_mN(&a->rec, a->cfg.force_lo_mN),
+                                       rec_force_from_mN(&a->rec, a->cfg.force_hi_mN));
+                j->phase = JOB_FORCE_WINDOW;
+            }
+            break;
+        case JOB_FORCE_WINDOW:
+            if (mod_fit_step(&j->m.fit, &j->curve, &budget)) {
+                a->force_window = j->m.fit.result;
+                j->phase = JOB_MODULI;
+            }
+            break;
+        case JOB_MODULI:
+            if (job_moduli(a)) {
+                j->phase = JOB_YIELD;
+            } else {
+                j->m.off = (mod_offset_t){ 0 };
+                j->phase = JOB_PUT;
+            }
+            budget = 0;
+            break;
+        case JOB_YIELD:
+            if (mod_offset_step(&j->m.off, &j->curve, &budget))
+                j->phase = JOB_PUT;
+            break;
+        default: /* JOB_PUT */
+            job_put(a);
+            j->phase = JOB_NONE;
+            a->final = true;
+            return true;
+        }
+    }
+    return false;
+}
+
+void analysis_finish(analysis_t *a, uint8_t break_method)
+{
+    analysis_finish_begin(a, break_method);
+    while (analysis_finishing(a) && !analysis_finish_step(a, UINT32_MAX)) {
+    }
 }

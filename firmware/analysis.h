@@ -15,8 +15,9 @@
  * break point only when the fall took longer than the history, and those
  * points are left off the curve at the break).
  *
- * At the break (analysis_finish, bounded by the record's 256 points), in
- * this order:
+ * At the break (analysis_finish, bounded by the record's 256 points; the
+ * controller spreads it over the ticks after the break, analysis_finish_step,
+ * a bounded amount of work a tick), in this order:
  *  1. the break point, the last sample the specimen carried whole: the sample
  *     before the fall in progress (readings in a row in which the filtered
  *     force fell by more than 4 sigma of its reading-to-reading noise, however
@@ -124,10 +125,34 @@ typedef struct {
     uint8_t quality; /* PROTO_QUALITY_* */
 } analysis_result_t;
 
+/* The end-of-test job's state (analysis.c): the steps of analysis_finish,
+ * a bounded amount at a time. */
+typedef struct {
+    uint8_t phase;             /* 0: none runs */
+    uint8_t break_method;
+    uint32_t bi;               /* the break point: its free-running index ... */
+    analysis_sample_t br;      /* ... and the sample */
+    bool local_yield;
+    mod_curve_t curve;         /* its rec is pointed at the analysis's own at every step */
+    uint8_t xq, zq;            /* quality of what is from crosshead travel, and from the zero */
+    uint8_t sel_index;         /* the MODULUS_METHOD's result index */
+    union {                    /* the method running now */
+        mod_auto_t seg;
+        mod_fit_t fit;
+        mod_offset_t off;
+    } m;
+} analysis_job_t;
+
+/* Units of work of the end-of-test job per tick (modulus.h: a unit is one
+ * window, one point of a pass, or one line evaluation; a step between the
+ * methods takes a tick of its own). */
+#define ANALYSIS_JOB_UNITS_PER_TICK 8U
+
 typedef struct {
     analysis_cfg_t cfg;
     bool running;
-    bool final;                /* results hold a finished test */
+    bool final;                /* results hold a finished test (set when the job has finished) */
+    analysis_job_t job;        /* the results of the break being computed */
     uint32_t start_tick;
     uint32_t samples;
     analysis_sample_t peak;    /* the sample of the largest filtered force */
@@ -164,8 +189,18 @@ void analysis_begin(analysis_t *a, uint32_t tick);
 void analysis_sample(analysis_t *a, const analysis_sample_t *s);
 /* The test ended without a break (stop, fault): no results from it. */
 void analysis_abort(analysis_t *a);
-/* The break: compute the result set. break_method: PROTO_METHOD_BREAK_*. */
+/* The break: compute the result set at once. break_method: PROTO_METHOD_BREAK_*.
+ * analysis_finish_begin and analysis_finish_step until it returns true. */
 void analysis_finish(analysis_t *a, uint8_t break_method);
+/* The same spread over ticks (the controller's, after the break): begin
+ * forgets the last results and starts the job; each step does at most about
+ * budget units of work (ANALYSIS_JOB_UNITS_PER_TICK a tick) and returns true
+ * in the call that finished it: then, and only then, res holds the whole set
+ * and final is set. The results are bit for bit analysis_finish's. */
+void analysis_finish_begin(analysis_t *a, uint8_t break_method);
+bool analysis_finish_step(analysis_t *a, uint32_t budget);
+/* Is the result set of a break being computed? */
+bool analysis_finishing(const analysis_t *a);
 /* The peak below the verified range? (force mN against the configuration) */
 bool analysis_below_range(const analysis_cfg_t *cfg, int32_t force_mN);
 /* Cross-parameter checks of the test method (the table checks each range). */

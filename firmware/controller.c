@@ -178,6 +178,22 @@ static void send_unsent_emcys(void)
     }
 }
 
+/* ---- the end-of-test analysis -------------------------------------------------------- */
+/* One tick's share of the result set's computation after a break (at most
+ * ANALYSIS_JOB_UNITS_PER_TICK units: the whole set in one tick would be ~270 000
+ * instructions on a Cortex-M3, 4 ms at 72 MHz); once it is done, the set goes
+ * out, one RESULT frame a tick, and the view has it. */
+static void analysis_step(void)
+{
+    if (!analysis_finishing(&ctl.analysis) ||
+        !analysis_finish_step(&ctl.analysis, ANALYSIS_JOB_UNITS_PER_TICK))
+        return;
+    tele_results_begin(&ctl.tele, (uint8_t)ctl.seq.tests);
+    ctl.view.result_set_seq = (uint8_t)ctl.seq.tests;
+    for (uint32_t i = 0; i < PROTO_RES_COUNT; i++)
+        ctl.view.results[i] = ctl.analysis.res[i];
+}
+
 /* ---- entry actions ---------------------------------------------------------------- */
 static void enter(const seq_event_t *ev)
 {
@@ -197,11 +213,8 @@ static void enter(const seq_event_t *ev)
         break;
     case PROTO_STATE_BROKEN:
         motion_off(&ctl.motion);
-        analysis_finish(&ctl.analysis, ev->break_method);
-        tele_results_begin(&ctl.tele, (uint8_t)ctl.seq.tests);
-        ctl.view.result_set_seq = (uint8_t)ctl.seq.tests;
-        for (uint32_t i = 0; i < PROTO_RES_COUNT; i++)
-            ctl.view.results[i] = ctl.analysis.res[i];
+        /* the results are computed over the next ticks (analysis_step) */
+        analysis_finish_begin(&ctl.analysis, ev->break_method);
         break;
     case PROTO_STATE_RETURN:
         motion_goto(&ctl.motion, ctl.seq.start_position_nm, param_get(PARAM_RETURN_SPEED_UM_PER_MIN), pos);
@@ -314,6 +327,8 @@ static void on_host_cmd(const struct can_frame *f)
         return;
     }
     if (m.command == PROTO_CMD_RESULTS) {
+        if (analysis_finishing(&ctl.analysis))
+            return; /* deferred: the whole set goes out as soon as it is computed */
         if (!ctl.analysis.final) {
             refused(m.command, PROTO_REFUSED_NO_RESULTS);
             return;
@@ -583,7 +598,9 @@ void ctl_tick(void)
     /* 3. bus in */
     receive();
 
-    /* 4. analysis hook, then the sequence */
+    /* 4. analysis hook (a sample of the pull, or the results' share after
+     * the break), then the sequence */
+    analysis_step();
     if (ctl.seq.state == PROTO_STATE_PULL && ctl.fresh) {
         analysis_sample_t as = {
             .tick = ctl.now, .force_mN = ctl.acq.force_mN, .force_filt_mN = ctl.acq.force_filt_mN,

@@ -85,9 +85,68 @@ mod_result_t mod_force_window(const mod_curve_t *c, int32_t f1, int32_t f2);
  * linear start of a long test is not averaged away). */
 mod_result_t mod_auto_segment(const mod_curve_t *c, uint16_t end, int32_t max_width_nm);
 
+/* The auto segment a bounded step at a time (the analysis spreads it over
+ * the ticks after the break, analysis.h): the same computation as
+ * mod_auto_segment, which is mod_auto_begin and one unbounded step. A unit of
+ * work is one window position, one neighbour of the straight run looked at
+ * (one line evaluation) or one refit, or 16 points of the extent's prescan. */
+typedef struct {
+    uint16_t end;
+    int32_t max_width_nm;
+    uint8_t phase;
+    int32_t x_min, x_max, f_min, f_max; /* the extent of [0, end) */
+    int64_t width;
+    fit_frame_t fr;
+    fit_sums_t s1, s2, best;           /* the window's halves, the steepest straight window */
+    uint16_t a, m, b, best_a, best_b;  /* a: the prescan's cursor, then the window's start */
+    bool found, few;
+    fit_line_t line;                   /* the straight run: its line, sums, points [lo, hi) */
+    fit_sums_t run;
+    uint16_t lo, hi, lo0, hi0;
+    uint8_t round;
+    bool below_done;                   /* this round has grown the run downwards as far as it goes */
+    mod_result_t result;               /* when done */
+} mod_auto_t;
+
+void mod_auto_begin(mod_auto_t *j, uint16_t end, int32_t max_width_nm);
+/* At most *budget units of work (taken off it); true once j->result holds
+ * the auto segment. The curve and its record must not change meanwhile. */
+bool mod_auto_step(mod_auto_t *j, const mod_curve_t *c, uint32_t *budget);
+
 /* Where the curve, from extension from_nm on, first falls below the line moved
  * offset_nm to the right (the offset yield); false when it never does. */
 bool mod_offset_crossing(const mod_curve_t *c, const fit_line_t *l, int32_t offset_nm, int32_t from_nm,
                          int32_t *x_nm, int32_t *f);
+
+/* Regression and force window a bounded step at a time, as mod_auto_t: a unit
+ * is the regression's window check, or one point of the force window's first
+ * rise or of either least-squares pass. */
+typedef struct {
+    uint8_t phase;
+    int32_t x_lo, x_hi, f_lo, f_hi; /* the window */
+    uint16_t i, to;                 /* the pass's cursor over points [0, to) */
+    int32_t f_max;
+    fit_frame_t fr;
+    fit_sums_t s;
+    mod_result_t result;            /* when done */
+} mod_fit_t;
+
+void mod_regression_begin(mod_fit_t *j, int32_t x1_nm, int32_t x2_nm);
+void mod_force_window_begin(mod_fit_t *j, int32_t f1, int32_t f2);
+bool mod_fit_step(mod_fit_t *j, const mod_curve_t *c, uint32_t *budget);
+
+/* The offset crossing a bounded step at a time: a unit is one point. */
+typedef struct {
+    fit_line_t o;       /* the offset line */
+    int32_t from_nm;
+    uint16_t i, prev;
+    bool above;
+    int64_t g_prev;
+    bool done, found;   /* found: the crossing is x_nm, f */
+    int32_t x_nm, f;
+} mod_offset_t;
+
+void mod_offset_begin(mod_offset_t *j, const fit_line_t *l, int32_t offset_nm, int32_t from_nm);
+bool mod_offset_step(mod_offset_t *j, const mod_curve_t *c, uint32_t *budget);
 
 #endif /* MODULUS_H */

@@ -45,8 +45,8 @@ static analysis_cfg_t method(void)
 /* Pull until the force passes break_mN (or n_max samples), then fracture:
  * the raw force falls to ~0, the filter follows, and the test ends 3
  * readings later (as the sharp-drop criterion would end it). */
-static void pull(analysis_t *a, const analysis_cfg_t *cfg, curve_fn F, double v_nm, double break_mN,
-                 double noise_mN, int n_max, samples_t *s)
+static void pull_open(analysis_t *a, const analysis_cfg_t *cfg, curve_fn F, double v_nm, double break_mN,
+                      double noise_mN, int n_max, samples_t *s)
 {
     analysis_init(a, cfg);
     analysis_begin(a, 0);
@@ -85,6 +85,13 @@ static void pull(analysis_t *a, const analysis_cfg_t *cfg, curve_fn F, double v_
         if (s->n > 0 && i == s->n + 2)
             break;
     }
+}
+
+/* pull_open, then the break: the results at once */
+static void pull(analysis_t *a, const analysis_cfg_t *cfg, curve_fn F, double v_nm, double break_mN,
+                 double noise_mN, int n_max, samples_t *s)
+{
+    pull_open(a, cfg, F, v_nm, break_mN, noise_mN, n_max, s);
     analysis_finish(a, PROTO_METHOD_BREAK_SHARP);
 }
 
@@ -147,6 +154,102 @@ static void pull_fall(analysis_t *a, const analysis_cfg_t *cfg, curve_fn F, doub
         }
     }
     fail_msg("no break in %d samples", n_max);
+}
+
+/* ---- the end-of-test job, a bounded share at a time ---------------------------------- */
+static void assert_mod_equal(const mod_result_t *x, const mod_result_t *y)
+{
+    assert_int_equal(x->status, y->status);
+    assert_true(x->line.k_q40 == y->line.k_q40);
+    assert_int_equal(x->line.x_nm, y->line.x_nm);
+    assert_int_equal(x->line.f, y->line.f);
+    assert_int_equal(x->x_start_nm, y->x_start_nm);
+    assert_int_equal(x->x_end_nm, y->x_end_nm);
+    assert_int_equal(x->f_low, y->f_low);
+    assert_int_equal(x->points, y->points);
+}
+
+/* The job cut at every budget from 1 unit a call up to one that no method
+ * phase exhausts gives analysis_finish's results, bit for bit; the set is
+ * final only in the call that returns true. Returns the calls at the
+ * controller's budget (ANALYSIS_JOB_UNITS_PER_TICK). */
+static uint32_t check_job_at_every_budget(const analysis_t *open)
+{
+    static analysis_t ref, j;
+    ref = *open;
+    analysis_finish(&ref, PROTO_METHOD_BREAK_SHARP);
+    assert_true(ref.final);
+    uint32_t calls_at_1 = 0, calls_at_tick = 0, calls_prev = 0;
+    for (uint32_t budget = 1;; budget++) {
+        j = *open;
+        analysis_finish_begin(&j, PROTO_METHOD_BREAK_SHARP);
+        uint32_t calls = 1;
+        for (; !analysis_finish_step(&j, budget); calls++) {
+            assert_true(analysis_finishing(&j));
+            assert_false(j.final);
+            assert_true(calls < 100000);
+        }
+        assert_false(analysis_finishing(&j));
+        assert_true(j.final);
+        for (uint32_t i = 0; i < PROTO_RES_COUNT; i++) {
+            assert_int_equal(j.res[i].value, ref.res[i].value);
+            assert_int_equal(j.res[i].method, ref.res[i].method);
+            assert_int_equal(j.res[i].quality, ref.res[i].quality);
+        }
+        assert_mod_equal(&j.auto_seg, &ref.auto_seg);
+        assert_mod_equal(&j.chord, &ref.chord);
+        assert_mod_equal(&j.regression, &ref.regression);
+        assert_mod_equal(&j.force_window, &ref.force_window);
+        assert_int_equal(j.zero_nm, ref.zero_nm);
+        assert_int_equal(j.toe_detected, ref.toe_detected);
+        assert_int_equal(j.break_tick, ref.break_tick);
+        if (budget == 1)
+            calls_at_1 = calls;
+        if (budget == ANALYSIS_JOB_UNITS_PER_TICK)
+            calls_at_tick = calls;
+        assert_true(budget == 1 || calls <= calls_prev); /* a larger budget never takes more calls */
+        if (budget > 1 && calls == calls_prev && budget > calls_at_1)
+            break; /* no phase has more units than this: every cut has been made */
+        calls_prev = calls;
+    }
+    /* one unit a call: one call a unit, a few hundred of them */
+    assert_true(calls_at_1 > 300);
+    return calls_at_tick;
+}
+
+static void test_job_cut_at_every_budget_gives_the_same_results(void **state)
+{
+    (void)state;
+    static analysis_t a;
+    samples_t s;
+    struct {
+        curve_fn F;
+        double break_mN;
+        int n_max;
+        uint8_t modulus_method, toe;
+    } cases[] = {
+        { linear, 10900, 20000, ANALYSIS_MODULUS_CHORD, ANALYSIS_TOE_OFF },
+        { bilinear_dip, 8000, 40000, ANALYSIS_MODULUS_REGRESSION, ANALYSIS_TOE_OFF },  /* local-maximum yield */
+        { bilinear, 9000, 40000, ANALYSIS_MODULUS_CHORD, ANALYSIS_TOE_OFF },           /* offset yield */
+        { bilinear, 9000, 40000, ANALYSIS_MODULUS_AUTO_SEGMENT, ANALYSIS_TOE_OFF },    /* its offset line */
+        { toe, 10900, 20000, ANALYSIS_MODULUS_FORCE_WINDOW, ANALYSIS_TOE_ALWAYS },     /* the toe line below the join */
+        { toe, 10900, 20000, ANALYSIS_MODULUS_REGRESSION, ANALYSIS_TOE_DETECTED },
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        analysis_cfg_t cfg = method();
+        cfg.modulus_method = cases[k].modulus_method;
+        cfg.toe_compensation = cases[k].toe;
+        pull_open(&a, &cfg, cases[k].F, V_NM, cases[k].break_mN, 0.3, cases[k].n_max, &s);
+        uint32_t calls = check_job_at_every_budget(&a);
+        analysis_finish(&a, PROTO_METHOD_BREAK_SHARP);
+        print_message("case %zu: modulus %d kPa, %u calls of %u units\n", k, a.res[PROTO_RES_MODULUS].value, calls,
+                      ANALYSIS_JOB_UNITS_PER_TICK);
+        /* the results are real ones: every curve's linear part is 15 N/mm, 75 MPa */
+        assert_rel(value(a.res, PROTO_RES_MODULUS), 75000, 0.01);
+        /* within the BROKEN state's 100 ticks, or soon after */
+        assert_true(calls > 20 && calls < 250);
+        samples_free(&s);
+    }
 }
 
 /* ---- the curves -------------------------------------------------------------------- */
@@ -551,6 +654,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_linear_brittle),
+        cmocka_unit_test(test_job_cut_at_every_budget_gives_the_same_results),
         cmocka_unit_test(test_bilinear_with_a_yield_dip),
         cmocka_unit_test(test_bilinear_offset_yield),
         cmocka_unit_test(test_toe_compensation),

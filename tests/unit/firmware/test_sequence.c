@@ -223,8 +223,22 @@ static void test_a_whole_test_on_a_scripted_plant(void **state)
     print_message("fracture at tick %u, drive off at tick %u\n", fw_plant.break_tick, seen);
     assert_true(seen - fw_plant.break_tick <= 10);
 
-    /* the result set: every index once, total 12, set 1, sent one per tick */
-    assert_true(fw_run_until_state(PROTO_STATE_RETURN, 200));
+    /* the result set: computed over the ticks after the break (a bounded
+     * share a tick, analysis_finish_step), flagged in STATUS once it is
+     * whole, then sent one frame a tick, every index once, set 1 */
+    assert_false(ctl_view()->results_final);
+    assert_false(ctl_view()->flags & PROTO_FLAG_RESULTS);
+    uint32_t ticks = 0;
+    while (!ctl_view()->results_final && ticks < 1000) {
+        assert_int_equal(hal_mock_tx_count(PROTO_ID_RESULT, NULL), 0); /* nothing partial */
+        fw_step();
+        ticks++;
+    }
+    print_message("results computed in %u ticks after the break\n", ticks);
+    assert_true(ctl_view()->results_final);
+    assert_true(ticks > 1 && ticks < 200); /* spread, and done within the BROKEN state's 100 ms or soon after */
+    assert_true(ctl_view()->flags & PROTO_FLAG_RESULTS);
+    fw_steps(PROTO_RES_COUNT);
     assert_int_equal(hal_mock_tx_count(PROTO_ID_RESULT, NULL), PROTO_RES_COUNT);
     proto_result_t r[PROTO_RES_COUNT];
     for (uint32_t i = 0; i < PROTO_RES_COUNT; i++) {
