@@ -2,7 +2,6 @@
 #include "proto.h"
 #include "proto.def" /* PROTO_MESSAGES, PROTO_SIGNALS_* */
 #include <stddef.h>  /* NULL */
-#include <string.h>  /* memset */
 
 #define N_(a) (uint8_t)(sizeof(a) / sizeof((a)[0]))
 
@@ -56,6 +55,12 @@ static uint32_t low_bits(uint32_t v, uint8_t length)
     return length >= 32 ? v : v & ((1U << length) - 1U);
 }
 
+/* The bits of a half's first n bytes (n >= 4: all). */
+static uint32_t byte_mask(uint32_t n)
+{
+    return n >= 4 ? ~0U : (1U << (8U * n)) - 1U;
+}
+
 void proto_pack(const proto_message_t *msg, const int32_t *raw, struct can_frame *f)
 {
     uint32_t lo = 0, hi = 0;
@@ -73,22 +78,28 @@ void proto_pack(const proto_message_t *msg, const int32_t *raw, struct can_frame
                 hi |= v >> (32U - s->start_bit);
         }
     }
-    memset(f, 0, sizeof *f);
-    f->can_id = msg->id;
-    f->can_dlc = msg->dlc;
-    for (uint8_t b = 0; b < msg->dlc && b < 8; b++)
-        f->data[b] = (uint8_t)((b < 4 ? lo : hi) >> (8U * (b & 3U)));
+    /* the bytes past the dlc are zero: masked, then all eight stored in a
+     * row (no loop, no memset: the frame has no padding) */
+    lo &= byte_mask(msg->dlc);
+    hi &= byte_mask(msg->dlc > 4 ? msg->dlc - 4U : 0U);
+    *f = (struct can_frame){ .can_id = msg->id, .can_dlc = msg->dlc };
+    f->data[0] = (uint8_t)lo;
+    f->data[1] = (uint8_t)(lo >> 8);
+    f->data[2] = (uint8_t)(lo >> 16);
+    f->data[3] = (uint8_t)(lo >> 24);
+    f->data[4] = (uint8_t)hi;
+    f->data[5] = (uint8_t)(hi >> 8);
+    f->data[6] = (uint8_t)(hi >> 16);
+    f->data[7] = (uint8_t)(hi >> 24);
 }
 
 void proto_unpack(const proto_message_t *msg, const struct can_frame *f, int32_t *raw)
 {
-    uint32_t lo = 0, hi = 0;
-    for (uint8_t b = 0; b < f->can_dlc && b < 8; b++) {
-        if (b < 4)
-            lo |= (uint32_t)f->data[b] << (8U * b);
-        else
-            hi |= (uint32_t)f->data[b] << (8U * (b - 4U));
-    }
+    /* the bytes past the dlc are not the message's */
+    uint32_t lo = ((uint32_t)f->data[0] | (uint32_t)f->data[1] << 8 | (uint32_t)f->data[2] << 16 |
+                   (uint32_t)f->data[3] << 24) & byte_mask(f->can_dlc);
+    uint32_t hi = ((uint32_t)f->data[4] | (uint32_t)f->data[5] << 8 | (uint32_t)f->data[6] << 16 |
+                   (uint32_t)f->data[7] << 24) & byte_mask(f->can_dlc > 4 ? f->can_dlc - 4U : 0U);
     /* The multiplexor is unpacked first so that the other signals know it. */
     int32_t mux = PROTO_MUX_NONE;
     for (int pass = 0; pass < 2; pass++) {
