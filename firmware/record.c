@@ -36,14 +36,24 @@ static int32_t mean_pow2(int64_t sum, uint8_t k)
     return fx_sat_i32(q);
 }
 
+/* (x + y) / 2 rounded to nearest, halves to even: mean_pow2(x + y, 1) with
+ * no variable 64-bit shift (a merge takes 256 of them in one tick; on a
+ * 32-bit MCU the general one is several times the cost). */
+static int32_t mean2(int32_t x, int32_t y)
+{
+    int64_t sum = (int64_t)x + y;
+    int64_t rem = sum & 1;        /* 0 <= rem < 2, two's complement */
+    int64_t q = (sum - rem) / 2;  /* the floor: an even number halved exactly */
+    return (int32_t)(q + (rem & q & 1)); /* a half goes to the even neighbour */
+}
+
 /* Merge pt[from..count) in pairs (count - from is even). */
 static void merge(rec_t *r, uint16_t from)
 {
     uint16_t n = (uint16_t)(r->count - from) / 2U;
     for (uint16_t i = 0; i < n; i++) {
         const rec_point_t *a = &r->pt[from + 2U * i], *b = a + 1;
-        rec_point_t m = { mean_pow2((int64_t)a->ext_nm + b->ext_nm, 1),
-                          mean_pow2((int64_t)a->force + b->force, 1) };
+        rec_point_t m = { mean2(a->ext_nm, b->ext_nm), mean2(a->force, b->force) };
         r->pt[from + i] = m;
     }
     r->count = (uint16_t)(from + n);

@@ -228,6 +228,10 @@ static void test_a_whole_test_on_a_scripted_plant(void **state)
      * whole, then sent one frame a tick, every index once, set 1 */
     assert_false(ctl_view()->results_final);
     assert_false(ctl_view()->flags & PROTO_FLAG_RESULTS);
+    /* RESULTS asked for meanwhile is deferred, not refused: the set follows
+     * once, whole, when it is computed */
+    uint32_t refused = ctl_view()->commands_refused;
+    fw_send_cmd(PROTO_CMD_RESULTS, 0);
     uint32_t ticks = 0;
     while (!ctl_view()->results_final && ticks < 1000) {
         assert_int_equal(hal_mock_tx_count(PROTO_ID_RESULT, NULL), 0); /* nothing partial */
@@ -238,7 +242,9 @@ static void test_a_whole_test_on_a_scripted_plant(void **state)
     assert_true(ctl_view()->results_final);
     assert_true(ticks > 1 && ticks < 200); /* spread, and done within the BROKEN state's 100 ms or soon after */
     assert_true(ctl_view()->flags & PROTO_FLAG_RESULTS);
-    fw_steps(PROTO_RES_COUNT);
+    assert_int_equal(ctl_view()->commands_refused, refused);
+    assert_int_equal(hal_mock_tx_count(PROTO_ID_EMCY(PROTO_NODE_CONTROLLER), NULL), 0);
+    fw_steps(2 * PROTO_RES_COUNT);
     assert_int_equal(hal_mock_tx_count(PROTO_ID_RESULT, NULL), PROTO_RES_COUNT);
     proto_result_t r[PROTO_RES_COUNT];
     for (uint32_t i = 0; i < PROTO_RES_COUNT; i++) {
