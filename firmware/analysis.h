@@ -143,9 +143,10 @@ typedef struct {
     } m;
 } analysis_job_t;
 
-/* Units of work of the end-of-test job per tick (modulus.h: a unit is one
- * window, one point of a pass, or one line evaluation; a step between the
- * methods takes a tick of its own). */
+/* Units of work of the end-of-test job per tick (modulus.h: a unit is about
+ * one line evaluation or one point of a least-squares pass, some 300-600
+ * instructions on a Cortex-M3; a step between the methods takes a tick of its
+ * own). The job then takes about 130 ticks of the default test. */
 #define ANALYSIS_JOB_UNITS_PER_TICK 8U
 
 typedef struct {

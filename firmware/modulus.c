@@ -2,6 +2,21 @@
 #include "modulus.h"
 #include "fixed.h" /* fx_sat_i32, fx_div_round_sat */
 
+/* What a step costs, in units of about one line evaluation or one point of a
+ * least-squares pass (some 300-600 instructions on a Cortex-M3): the
+ * prescan's compare-and-keep is much less, a window's sums and 128-bit
+ * comparisons about twice, a refit's three 128-bit divisions about four. */
+#define AUTO_SCAN_POINTS_PER_UNIT 16U
+#define MOD_UNITS_WINDOW 2U
+#define MOD_UNITS_REFIT 4U
+#define MOD_UNITS_CHECK 2U /* the regression's two look-ups of the window's ends */
+
+/* Take a step's cost off the budget (the last step may overrun it). */
+static void charge(uint32_t *budget, uint32_t units)
+{
+    *budget = units < *budget ? *budget - units : 0U;
+}
+
 int32_t mod_force(const mod_curve_t *c, uint16_t i)
 {
     const rec_point_t *p = &c->rec->pt[i];
@@ -106,21 +121,20 @@ static bool in_window(const mod_fit_t *j, int32_t x, int32_t f)
     return x >= j->x_lo && x <= j->x_hi && f >= j->f_lo && f <= j->f_hi;
 }
 
-/* One unit: the window checks (regression), one point of the first rise
- * (force window) or of either pass. */
-static void fit_unit(mod_fit_t *j, const mod_curve_t *c)
+/* One step: the window checks (regression), one point of the first rise
+ * (force window) or of either pass, or the fit; returns its cost. */
+static uint32_t fit_unit(mod_fit_t *j, const mod_curve_t *c)
 {
     mod_result_t *r = &j->result;
     switch (j->phase) {
     case FIT_CHECK: { /* the whole window must lie on the curve, as for the chord */
         int32_t f;
-        if (j->x_hi <= j->x_lo || !mod_force_at(c, j->x_lo, &f) || !mod_force_at(c, j->x_hi, &f)) {
+        j->phase = FIT_DONE;
+        if (j->x_hi <= j->x_lo || !mod_force_at(c, j->x_lo, &f) || !mod_force_at(c, j->x_hi, &f))
             *r = not_found();
-            j->phase = FIT_DONE;
-        } else {
+        else
             fit_extent_begin(j, c->end);
-        }
-        break;
+        return MOD_UNITS_CHECK;
     }
     case FIT_FIRST_RISE: /* up to the first point above f2 */
         if (j->to < c->end && mod_force(c, j->to) <= j->f_hi) {
@@ -162,19 +176,19 @@ static void fit_unit(mod_fit_t *j, const mod_curve_t *c)
         } else {
             r->status = fit_line(&j->s, &j->fr, &r->line) ? MOD_OK : MOD_NOT_FOUND;
             j->phase = FIT_DONE;
+            return MOD_UNITS_REFIT;
         }
         break;
     default:
         break;
     }
+    return 1;
 }
 
 bool mod_fit_step(mod_fit_t *j, const mod_curve_t *c, uint32_t *budget)
 {
-    while (j->phase != FIT_DONE && *budget > 0) {
-        (*budget)--;
-        fit_unit(j, c);
-    }
+    while (j->phase != FIT_DONE && *budget > 0)
+        charge(budget, fit_unit(j, c));
     return j->phase == FIT_DONE;
 }
 
@@ -210,11 +224,8 @@ static bool on_line(const mod_curve_t *c, const fit_line_t *l, uint16_t i)
 }
 
 /* mod_auto_t's phases */
-enum { AUTO_SCAN, AUTO_WINDOWS, AUTO_GROW, AUTO_DONE };
+enum { AUTO_SCAN, AUTO_WINDOWS, AUTO_GROW, AUTO_REFIT, AUTO_DONE };
 
-/* The prescan's points per unit of work: a compare-and-keep is much less
- * than a window's 128-bit comparisons. */
-#define AUTO_SCAN_POINTS_PER_UNIT 16U
 
 void mod_auto_begin(mod_auto_t *j, uint16_t end, int32_t max_width_nm)
 {
@@ -302,11 +313,9 @@ static bool auto_grow_begin(mod_auto_t *j)
     return true;
 }
 
-/* One step of the straight run's growth: one neighbour looked at (below the
- * run first, then above), or the round's refit. The run grows over the
- * neighbours within their noise band of the line, is refitted, and grows
- * again with the better line (a short window's slope error grows with the
- * distance from it), until it stops growing; false then. */
+/* One step of the straight run's growth: one neighbour looked at, below the
+ * run first, then above; false once neither grows (the round's refit next).
+ * The run grows over the neighbours within their noise band of the line. */
 static bool auto_grow(mod_auto_t *j, const mod_curve_t *c)
 {
     const rec_point_t *pt = c->rec->pt;
@@ -324,7 +333,14 @@ static bool auto_grow(mod_auto_t *j, const mod_curve_t *c)
         j->hi++;
         return true;
     }
-    /* the round is over */
+    return false;
+}
+
+/* The round's end: the run refitted and grown again with the better line (a
+ * short window's slope error grows with the distance from it), until it
+ * stops growing, the refit fails or MOD_GROW_ROUNDS; false then. */
+static bool auto_refit(mod_auto_t *j)
+{
     j->below_done = false;
     if ((j->lo == j->lo0 && j->hi == j->hi0) || !fit_line(&j->run, &j->fr, &j->line) ||
         ++j->round >= MOD_GROW_ROUNDS)
@@ -347,9 +363,9 @@ bool mod_auto_step(mod_auto_t *j, const mod_curve_t *c, uint32_t *budget)
 {
     const rec_point_t *pt = c->rec->pt;
     while (j->phase != AUTO_DONE && *budget > 0) {
-        (*budget)--;
         switch (j->phase) {
         case AUTO_SCAN:
+            charge(budget, 1);
             for (uint32_t n = 0; n < AUTO_SCAN_POINTS_PER_UNIT && j->a < j->end; n++, j->a++) {
                 const rec_point_t *p = &pt[j->a];
                 j->x_min = p->ext_nm < j->x_min ? p->ext_nm : j->x_min;
@@ -363,11 +379,20 @@ bool mod_auto_step(mod_auto_t *j, const mod_curve_t *c, uint32_t *budget)
             }
             break;
         case AUTO_WINDOWS:
+            charge(budget, MOD_UNITS_WINDOW);
             if (!auto_window(j, pt))
                 j->phase = auto_grow_begin(j) ? AUTO_GROW : AUTO_DONE;
             break;
         case AUTO_GROW:
-            if (!auto_grow(j, c)) {
+            charge(budget, 1);
+            if (!auto_grow(j, c))
+                j->phase = AUTO_REFIT;
+            break;
+        case AUTO_REFIT:
+            charge(budget, MOD_UNITS_REFIT);
+            if (auto_refit(j)) {
+                j->phase = AUTO_GROW;
+            } else {
                 auto_result(j, pt);
                 j->phase = AUTO_DONE;
             }
@@ -398,7 +423,7 @@ bool mod_offset_step(mod_offset_t *j, const mod_curve_t *c, uint32_t *budget)
 {
     const rec_point_t *pt = c->rec->pt;
     while (!j->done && *budget > 0) {
-        (*budget)--;
+        charge(budget, 1);
         if (j->i >= c->end) {
             j->done = true; /* never below it */
             break;

@@ -88,8 +88,9 @@ mod_result_t mod_auto_segment(const mod_curve_t *c, uint16_t end, int32_t max_wi
 /* The auto segment a bounded step at a time (the analysis spreads it over
  * the ticks after the break, analysis.h): the same computation as
  * mod_auto_segment, which is mod_auto_begin and one unbounded step. A unit of
- * work is one window position, one neighbour of the straight run looked at
- * (one line evaluation) or one refit, or 16 points of the extent's prescan. */
+ * work is about one line evaluation (one neighbour of the straight run looked
+ * at) or one point of a least-squares pass: 16 points of the extent's
+ * prescan are one, a window position two, a refit four (modulus.c). */
 typedef struct {
     uint16_t end;
     int32_t max_width_nm;
@@ -118,9 +119,9 @@ bool mod_auto_step(mod_auto_t *j, const mod_curve_t *c, uint32_t *budget);
 bool mod_offset_crossing(const mod_curve_t *c, const fit_line_t *l, int32_t offset_nm, int32_t from_nm,
                          int32_t *x_nm, int32_t *f);
 
-/* Regression and force window a bounded step at a time, as mod_auto_t: a unit
- * is the regression's window check, or one point of the force window's first
- * rise or of either least-squares pass. */
+/* Regression and force window a bounded step at a time, as mod_auto_t: one
+ * point of the force window's first rise or of either least-squares pass is
+ * a unit, the regression's check of its window's ends two, the fit four. */
 typedef struct {
     uint8_t phase;
     int32_t x_lo, x_hi, f_lo, f_hi; /* the window */
