@@ -249,6 +249,8 @@ static bool auto_windows_begin(mod_auto_t *j, const rec_point_t *pt)
         return false;
     }
     j->fr = fit_frame(j->x_min, j->x_max, j->f_min, j->f_max);
+    j->s1 = (fit_sums_t){ 0 }; /* in the extent's bytes */
+    j->s2 = (fit_sums_t){ 0 };
     return true;
 }
 

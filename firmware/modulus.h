@@ -95,14 +95,21 @@ typedef struct {
     uint16_t end;
     int32_t max_width_nm;
     uint8_t phase;
-    int32_t x_min, x_max, f_min, f_max; /* the extent of [0, end) */
+    union { /* what each phase keeps, in the same bytes (8 KiB of RAM on the board) */
+        struct {
+            int32_t x_min, x_max, f_min, f_max; /* the prescan: the extent of [0, end) */
+        };
+        struct {
+            fit_sums_t s1, s2;         /* the windows: the window's halves */
+        };
+        fit_sums_t run;                /* the growth: the straight run's sums */
+    };
     int64_t width;
     fit_frame_t fr;
-    fit_sums_t s1, s2, best;           /* the window's halves, the steepest straight window */
+    fit_sums_t best;                   /* the steepest straight window */
     uint16_t a, m, b, best_a, best_b;  /* a: the prescan's cursor, then the window's start */
     bool found, few;
-    fit_line_t line;                   /* the straight run: its line, sums, points [lo, hi) */
-    fit_sums_t run;
+    fit_line_t line;                   /* the straight run: its line, points [lo, hi) */
     uint16_t lo, hi, lo0, hi0;
     uint8_t round;
     bool below_done;                   /* this round has grown the run downwards as far as it goes */
