@@ -441,78 +441,92 @@ static void job_put(analysis_t *a)
 }
 
 /* The steps between the methods: each at the start of a call only, so that
- * a tick does one of them or a budget's worth of a method's units. */
+ * a call does one of them or a budget's worth of a method's units. */
 static bool job_fixed_step(uint8_t phase)
 {
     return phase != JOB_AUTO && phase != JOB_REGRESSION && phase != JOB_FORCE_WINDOW && phase != JOB_YIELD;
 }
 
-bool analysis_finish_step(analysis_t *a, uint32_t budget)
+/* One step between the methods; true when it finished the job. */
+static bool job_fixed(analysis_t *a)
 {
     analysis_job_t *j = &a->job;
-    const uint32_t full = budget;
-    j->curve.rec = &a->rec;
-    while (j->phase != JOB_NONE && budget > 0) {
-        if (job_fixed_step(j->phase) && budget != full)
-            return false; /* in the next call */
-        switch (j->phase) {
-        case JOB_BREAK:
-            if (a->samples == 0) { /* a break before any sample: nothing measured, all quality 0 */
-                j->phase = JOB_NONE;
-                a->final = true;
-                return true;
-            }
-            job_break(a);
-            j->phase = JOB_CURVE;
-            budget = 0;
+    switch (j->phase) {
+    case JOB_BREAK:
+        if (a->samples == 0) /* a break before any sample: nothing measured, all quality 0 */
             break;
-        case JOB_CURVE:
-            job_curve(a);
-            j->phase = JOB_AUTO;
-            budget = 0;
-            break;
-        case JOB_AUTO:
-            if (mod_auto_step(&j->m.seg, &j->curve, &budget))
-                j->phase = JOB_TOE;
-            break;
-        case JOB_TOE:
-            job_toe(a);
-            j->phase = JOB_REGRESSION;
-            budget = 0;
-            break;
-        case JOB_REGRESSION:
-            if (mod_fit_step(&j->m.fit, &j->curve, &budget)) {
-                a->regression = j->m.fit.result;
-                mod_force_window_begin(&j->m.fit, rec_force_from_mN(&a->rec, a->cfg.force_lo_mN),
-                                       rec_force_from_mN(&a->rec, a->cfg.force_hi_mN));
-                j->phase = JOB_FORCE_WINDOW;
-            }
-            break;
-        case JOB_FORCE_WINDOW:
-            if (mod_fit_step(&j->m.fit, &j->curve, &budget)) {
-                a->force_window = j->m.fit.result;
-                j->phase = JOB_MODULI;
-            }
-            break;
-        case JOB_MODULI:
-            if (job_moduli(a)) {
-                j->phase = JOB_YIELD;
-            } else {
-                j->m.off = (mod_offset_t){ 0 };
-                j->phase = JOB_PUT;
-            }
-            budget = 0;
-            break;
-        case JOB_YIELD:
-            if (mod_offset_step(&j->m.off, &j->curve, &budget))
-                j->phase = JOB_PUT;
-            break;
-        default: /* JOB_PUT */
-            job_put(a);
-            j->phase = JOB_NONE;
-            a->final = true;
-            return true;
+        job_break(a);
+        j->phase = JOB_CURVE;
+        return false;
+    case JOB_CURVE:
+        job_curve(a);
+        j->phase = JOB_AUTO;
+        return false;
+    case JOB_TOE:
+        job_toe(a);
+        j->phase = JOB_REGRESSION;
+        return false;
+    case JOB_MODULI:
+        if (job_moduli(a)) {
+            j->phase = JOB_YIELD;
+        } else {
+            j->m.off = (mod_offset_t){ 0 }; /* no offset yield */
+            j->phase = JOB_PUT;
         }
+        return false;
+    default: /* JOB_PUT */
+        job_put(a);
+        break;
+    }
+    j->phase = JOB_NONE;
+    a->final = true;
+    return true;
+}
+
+/* A method's units, at most about *budget of them. */
+static void job_method(analysis_t *a, uint32_t *budget)
+{
+    analysis_job_t *j = &a->job;
+    switch (j->phase) {
+    case JOB_AUTO:
+        if (mod_auto_step(&j->m.seg, &j->curve, budget))
+            j->phase = JOB_TOE;
+        break;
+    case JOB_REGRESSION:
+        if (mod_fit_step(&j->m.fit, &j->curve, budget)) {
+            a->regression = j->m.fit.result;
+            mod_force_window_begin(&j->m.fit, rec_force_from_mN(&a->rec, a->cfg.force_lo_mN),
+                                   rec_force_from_mN(&a->rec, a->cfg.force_hi_mN));
+            j->phase = JOB_FORCE_WINDOW;
+        }
+        break;
+    case JOB_FORCE_WINDOW:
+        if (mod_fit_step(&j->m.fit, &j->curve, budget)) {
+            a->force_window = j->m.fit.result;
+            j->phase = JOB_MODULI;
+        }
+        break;
+    default: /* JOB_YIELD */
+        if (mod_offset_step(&j->m.off, &j->curve, budget))
+            j->phase = JOB_PUT;
+        break;
+    }
+}
+
+bool analysis_finish_step(analysis_t *a, uint32_t budget)
+{
+    const uint32_t full = budget;
+    a->job.curve.rec = &a->rec;
+    while (a->job.phase != JOB_NONE && budget > 0) {
+        if (!job_fixed_step(a->job.phase)) {
+            job_method(a, &budget);
+            continue;
+        }
+        if (budget != full)
+            return false; /* in the next call */
+        if (job_fixed(a))
+            return true;
+        budget = 0;
     }
     return false;
 }

@@ -36,35 +36,36 @@ static void check_pairs(const rec_t *r, int32_t (*ext)(int), int32_t (*force)(in
     }
 }
 
+/* Each case: the points' extension and force, then the first merged point
+ * worked out by hand. */
 static void test_merge_rounds_halves_to_even(void **state)
 {
     (void)state;
     static rec_t r;
+    struct {
+        int32_t (*ext)(int), (*force)(int);
+        int32_t ext0_nm, force0;
+    } cases[] = {
+        /* (-401 + -398) / 2 = -399.5 -> -400; (-17 + -12) / 2 = -14.5 -> -14 */
+        { ext_odd_steps, force_mixed, -400, -14 },
+        /* INT32_MIN + INT32_MAX - 1 = -2: the mean -1; (INT32_MIN + 1 + INT32_MIN + 3) / 2 */
+        { ext_extreme, force_extreme, -1, INT32_MIN + 2 },
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        fill_and_merge(&r, cases[k].ext, cases[k].force);
+        check_pairs(&r, cases[k].ext, cases[k].force);
+        assert_int_equal(r.pt[0].ext_nm, cases[k].ext0_nm);
+        assert_int_equal(r.pt[0].force, cases[k].force0);
+    }
+    /* (-395 + -392) / 2 = -393.5 -> -394 */
     fill_and_merge(&r, ext_odd_steps, force_mixed);
-    check_pairs(&r, ext_odd_steps, force_mixed);
-    /* by hand: (-401 + -398) / 2 = -399.5 -> -400; (-395 + -392) / 2 = -393.5 -> -394;
-     * (-17 + -12) / 2 = -14.5 -> -14 */
-    assert_int_equal(r.pt[0].ext_nm, -400);
     assert_int_equal(r.pt[1].ext_nm, -394);
-    assert_int_equal(r.pt[0].force, -14);
-}
-
-static void test_merge_at_the_int32_edges(void **state)
-{
-    (void)state;
-    static rec_t r;
-    fill_and_merge(&r, ext_extreme, force_extreme);
-    check_pairs(&r, ext_extreme, force_extreme);
-    /* INT32_MIN + INT32_MAX - 1 = -2: the mean -1; INT32_MIN + 1 + INT32_MIN + 3 over 2 */
-    assert_int_equal(r.pt[0].ext_nm, -1);
-    assert_int_equal(r.pt[0].force, INT32_MIN + 2);
 }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_merge_rounds_halves_to_even),
-        cmocka_unit_test(test_merge_at_the_int32_edges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
