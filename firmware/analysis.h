@@ -146,7 +146,7 @@ typedef struct {
 /* Units of work of the end-of-test job per tick (modulus.h: a unit is about
  * one line evaluation or one point of a least-squares pass, some 300-600
  * instructions on a Cortex-M3; a step between the methods takes a tick of its
- * own). The job then takes about 130 ticks of the default test. */
+ * own). The job then takes about 135 ticks of the default elastic test. */
 #define ANALYSIS_JOB_UNITS_PER_TICK 8U
 
 typedef struct {

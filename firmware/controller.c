@@ -489,7 +489,7 @@ static void update_view(int32_t v_nm_per_s, bool enable, uint8_t flags)
     v->sdo_uploads = ctl.sdo.uploads;
     v->sdo_aborts = ctl.sdo.aborts;
     v->last_sdo_abort = ctl.sdo.last_abort;
-    v->results_final = ctl.analysis.final; /* the results themselves: copied at the break */
+    v->results_final = ctl.analysis.final; /* the results themselves: copied when computed (analysis_step) */
 }
 
 /* The states in which the machine works for someone: a test, or a motion. */
