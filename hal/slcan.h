@@ -57,22 +57,22 @@ static inline bool slcan_frame_ok(const struct can_frame *frame)
  * call per character (docs/mcu.md, "How instructions are counted"). */
 static inline size_t slcan_emit(const struct can_frame *frame, void (*put)(void *sink, char c), void *sink)
 {
-    static const char hex[16] = { '0', '1', '2', '3', '4', '5', '6', '7',
-                                  '8', '9', 'A', 'B', 'C', 'D', 'E', 'F' };
+    static const char digits[16] = { '0', '1', '2', '3', '4', '5', '6', '7',
+                                     '8', '9', 'A', 'B', 'C', 'D', 'E', 'F' };
     const bool extended = (frame->can_id & CAN_EFF_FLAG) != 0;
     const bool remote = (frame->can_id & CAN_RTR_FLAG) != 0;
     const uint32_t id = frame->can_id & (extended ? CAN_EFF_MASK : CAN_SFF_MASK);
     put(sink, extended ? (remote ? 'R' : 'T') : (remote ? 'r' : 't'));
     for (int shift = extended ? 28 : 8; shift >= 0; shift -= 4)
-        put(sink, hex[(id >> shift) & 0xFU]);
+        put(sink, digits[(id >> shift) & 0xFU]);
     const uint32_t dlc = frame->can_dlc;
     put(sink, (char)('0' + dlc));
     size_t n = (extended ? 10U : 5U) + 1U;
     if (!remote) {
         for (uint32_t i = 0; i < dlc; i++) {
             const uint8_t byte = frame->data[i];
-            put(sink, hex[byte >> 4]);
-            put(sink, hex[byte & 0xFU]);
+            put(sink, digits[byte >> 4]);
+            put(sink, digits[byte & 0xFU]);
         }
         n += 2U * dlc;
     }

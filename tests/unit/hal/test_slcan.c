@@ -62,6 +62,52 @@ static void test_every_form(void **state)
     round_trip(&f, "R1FFFFFFF8\r");
 }
 
+/* A sink as the board's UART is one: a character at a time, counted. */
+typedef struct {
+    char text[SLCAN_FRAME_TEXT_MAX];
+    size_t calls;
+} char_sink_t;
+
+static void put_char(void *sink, char c)
+{
+    char_sink_t *k = sink;
+    assert_true(k->calls < SLCAN_FRAME_TEXT_MAX);
+    k->text[k->calls++] = c;
+}
+
+/* slcan_emit to a sink of single characters (the board's path) writes what
+ * slcan_encode writes into its buffer, one call a character, for the forms
+ * above and every dlc and id width; slcan_frame_ok refuses what encode does. */
+static void test_emit_char_by_char(void **state)
+{
+    (void)state;
+    const uint8_t d[8] = { 0xF0, 0x0F, 0x5A, 0xA5, 0x00, 0xFF, 0x12, 0x9C };
+    const canid_t ids[] = { 0x000, 0x181, 0x7FF, 0x7FF | CAN_RTR_FLAG, 0x00000000U | CAN_EFF_FLAG,
+                            0x1FFFFFFFU | CAN_EFF_FLAG, 0x0ABCDEF1U | CAN_EFF_FLAG | CAN_RTR_FLAG };
+    for (size_t i = 0; i < sizeof ids / sizeof ids[0]; i++)
+        for (uint8_t dlc = 0; dlc <= 8; dlc++) {
+            struct can_frame f = frame(ids[i], dlc, d);
+            char buf[SLCAN_FRAME_TEXT_MAX];
+            size_t n = slcan_encode(&f, buf);
+            char_sink_t k = { { 0 }, 0 };
+            assert_true(slcan_frame_ok(&f));
+            assert_int_equal(slcan_emit(&f, put_char, &k), n);
+            assert_int_equal(k.calls, n);
+            assert_memory_equal(k.text, buf, n);
+        }
+    char_sink_t k = { { 0 }, 0 };
+    struct can_frame f = frame(0x185, 8, d);
+    assert_int_equal(slcan_emit(&f, put_char, &k), 22);
+    assert_memory_equal(k.text, "t1858F00F5AA500FF129C\r", 22);
+    f = frame(0x800, 1, d); /* an 11-bit id out of range, an error frame, dlc 9: no SLCAN form */
+    assert_false(slcan_frame_ok(&f));
+    f = frame(0x001 | CAN_ERR_FLAG, 1, d);
+    assert_false(slcan_frame_ok(&f));
+    f = frame(0x001, 1, d);
+    f.can_dlc = 9;
+    assert_false(slcan_frame_ok(&f));
+}
+
 static void test_lower_case_and_commands(void **state)
 {
     (void)state;
@@ -231,6 +277,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_every_form),
+        cmocka_unit_test(test_emit_char_by_char),
         cmocka_unit_test(test_lower_case_and_commands),
         cmocka_unit_test(test_malformed),
         cmocka_unit_test(test_reader),
