@@ -37,6 +37,18 @@ analysis_cfg_status_t analysis_cfg_check(const analysis_cfg_t *cfg)
     return analysis_window_check(cfg->strain_lo_ppm, cfg->strain_hi_ppm, cfg->force_lo_mN, cfg->force_hi_mN);
 }
 
+bool analysis_cfg_equal(const analysis_cfg_t *a, const analysis_cfg_t *b)
+{
+    return a->neck_width_um == b->neck_width_um && a->thickness_um == b->thickness_um &&
+           a->gauge_length_um == b->gauge_length_um && a->capacity_N == b->capacity_N &&
+           a->verified_min_pct_x100 == b->verified_min_pct_x100 &&
+           a->compliance_nm_per_kN == b->compliance_nm_per_kN && a->activation_mN == b->activation_mN &&
+           a->modulus_method == b->modulus_method && a->strain_lo_ppm == b->strain_lo_ppm &&
+           a->strain_hi_ppm == b->strain_hi_ppm && a->force_lo_mN == b->force_lo_mN &&
+           a->force_hi_mN == b->force_hi_mN && a->toe_compensation == b->toe_compensation &&
+           a->yield_dip_pct_x100 == b->yield_dip_pct_x100 && a->yield_offset_ppm == b->yield_offset_ppm;
+}
+
 /* um * ppm / 1000 = nm; int64, any int32 inputs */
 static int32_t strain_to_nm(int32_t gauge_length_um, int32_t ppm)
 {

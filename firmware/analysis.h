@@ -208,5 +208,7 @@ bool analysis_below_range(const analysis_cfg_t *cfg, int32_t force_mN);
 analysis_cfg_status_t analysis_window_check(int32_t strain_lo_ppm, int32_t strain_hi_ppm, int32_t force_lo_mN,
                                             int32_t force_hi_mN);
 analysis_cfg_status_t analysis_cfg_check(const analysis_cfg_t *cfg);
+/* The same configuration, field by field? */
+bool analysis_cfg_equal(const analysis_cfg_t *a, const analysis_cfg_t *b);
 
 #endif /* ANALYSIS_H */

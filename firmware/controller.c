@@ -81,6 +81,21 @@ static int32_t encoder_step_max_nm(int32_t max_velocity_nm_per_s)
     return step > 50000 ? step : 50000;
 }
 
+/* ---- the end-of-test analysis -------------------------------------------------------- */
+/* One tick's share of the result set's computation after a break (at most
+ * ANALYSIS_JOB_UNITS_PER_TICK units: the whole set in one tick would be ~270 000
+ * instructions on a Cortex-M3, 4 ms at 72 MHz); once it is done, the set goes
+ * out, one RESULT frame a tick, and the view has it. */
+static void analysis_step(uint32_t budget)
+{
+    if (!analysis_finishing(&ctl.analysis) || !analysis_finish_step(&ctl.analysis, budget))
+        return;
+    tele_results_begin(&ctl.tele, (uint8_t)ctl.seq.tests);
+    ctl.view.result_set_seq = (uint8_t)ctl.seq.tests;
+    for (uint32_t i = 0; i < PROTO_RES_COUNT; i++)
+        ctl.view.results[i] = ctl.analysis.res[i];
+}
+
 static void configure(void)
 {
     acq_cfg_t ac = {
@@ -139,6 +154,11 @@ static void configure(void)
     motion_configure(&ctl.motion, &mc);
     safety_configure(&ctl.safety, &sc);
     seq_configure(&ctl.seq, &qc);
+    /* a result set being computed is the broken test's configuration's: a
+     * new one (a download of the test method or the specimen, PARAM_IDLE: in
+     * IDLE within the ~135 ticks after a break) finishes it first, at once */
+    while (analysis_finishing(&ctl.analysis) && !analysis_cfg_equal(&ctl.analysis.cfg, &nc))
+        analysis_step(UINT32_MAX);
     analysis_configure(&ctl.analysis, &nc);
     tele_configure(&ctl.tele, &tc);
 }
@@ -176,22 +196,6 @@ static void send_unsent_emcys(void)
             return;
         ctl.emcy_unsent &= (uint16_t)~SAFETY_BIT(c);
     }
-}
-
-/* ---- the end-of-test analysis -------------------------------------------------------- */
-/* One tick's share of the result set's computation after a break (at most
- * ANALYSIS_JOB_UNITS_PER_TICK units: the whole set in one tick would be ~270 000
- * instructions on a Cortex-M3, 4 ms at 72 MHz); once it is done, the set goes
- * out, one RESULT frame a tick, and the view has it. */
-static void analysis_step(void)
-{
-    if (!analysis_finishing(&ctl.analysis) ||
-        !analysis_finish_step(&ctl.analysis, ANALYSIS_JOB_UNITS_PER_TICK))
-        return;
-    tele_results_begin(&ctl.tele, (uint8_t)ctl.seq.tests);
-    ctl.view.result_set_seq = (uint8_t)ctl.seq.tests;
-    for (uint32_t i = 0; i < PROTO_RES_COUNT; i++)
-        ctl.view.results[i] = ctl.analysis.res[i];
 }
 
 /* ---- entry actions ---------------------------------------------------------------- */
@@ -600,7 +604,7 @@ void ctl_tick(void)
 
     /* 4. analysis hook (a sample of the pull, or the results' share after
      * the break), then the sequence */
-    analysis_step();
+    analysis_step(ANALYSIS_JOB_UNITS_PER_TICK);
     if (ctl.seq.state == PROTO_STATE_PULL && ctl.fresh) {
         analysis_sample_t as = {
             .tick = ctl.now, .force_mN = ctl.acq.force_mN, .force_filt_mN = ctl.acq.force_filt_mN,

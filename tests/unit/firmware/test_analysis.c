@@ -172,6 +172,37 @@ static void test_history_is_bounded(void **state)
     assert_int_equal(sizeof a.hist / sizeof a.hist[0], ANALYSIS_HISTORY);
 }
 
+/* analysis_cfg_equal tells every field apart (the controller finishes a
+ * result set at once only when the configuration really changes). */
+static void test_cfg_equal_sees_every_field(void **state)
+{
+    (void)state;
+    const analysis_cfg_t base = {
+        .neck_width_um = 5000, .thickness_um = 2000, .gauge_length_um = 50000, .capacity_N = 10000,
+        .verified_min_pct_x100 = 100, .compliance_nm_per_kN = 50000, .activation_mN = 1000,
+        .modulus_method = ANALYSIS_MODULUS_CHORD, .strain_lo_ppm = 500, .strain_hi_ppm = 2500,
+        .force_lo_mN = 1000, .force_hi_mN = 5000, .toe_compensation = ANALYSIS_TOE_DETECTED,
+        .yield_dip_pct_x100 = 200, .yield_offset_ppm = 2000,
+    };
+    analysis_cfg_t c = base;
+    assert_true(analysis_cfg_equal(&base, &c));
+    int32_t *fields[] = { &c.neck_width_um, &c.thickness_um, &c.gauge_length_um, &c.capacity_N,
+                          &c.verified_min_pct_x100, &c.compliance_nm_per_kN, &c.activation_mN,
+                          &c.strain_lo_ppm, &c.strain_hi_ppm, &c.force_lo_mN, &c.force_hi_mN,
+                          &c.yield_dip_pct_x100, &c.yield_offset_ppm };
+    for (size_t i = 0; i < sizeof fields / sizeof fields[0]; i++) {
+        c = base;
+        *fields[i] += 1;
+        assert_false(analysis_cfg_equal(&base, &c));
+    }
+    c = base;
+    c.modulus_method = ANALYSIS_MODULUS_REGRESSION;
+    assert_false(analysis_cfg_equal(&base, &c));
+    c = base;
+    c.toe_compensation = ANALYSIS_TOE_OFF;
+    assert_false(analysis_cfg_equal(&base, &c));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -179,6 +210,7 @@ int main(void)
         cmocka_unit_test(test_verified_range_edge),
         cmocka_unit_test(test_strength_saturates_and_nothing_without_samples),
         cmocka_unit_test(test_history_is_bounded),
+        cmocka_unit_test(test_cfg_equal_sees_every_field),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

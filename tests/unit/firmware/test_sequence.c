@@ -5,6 +5,8 @@
 #include <cmocka.h>                 /* the test framework */
 #include <math.h>                   /* fabs */
 #include <stdint.h>                 /* int32_t */
+#include <stdlib.h>                 /* abs */
+#include "firmware/analysis.h"      /* ANALYSIS_MODULUS_REGRESSION */
 #include "firmware/controller.h"    /* ctl_view */
 #include "firmware/motion.h"        /* MOTION_SETTLE_NM */
 #include "firmware/params.h"        /* param_get */
@@ -184,20 +186,26 @@ static void test_break_detection(void **state)
 }
 
 /* ---- a whole test through the controller on the harness plant ----------------------- */
-static void test_a_whole_test_on_a_scripted_plant(void **state)
+/* Boot with a 12 N/mm specimen that takes up 50 um of slack and breaks at
+ * 10.9 N, 20 mN rms noise and 0.5 N of load-cell offset (the tare's job),
+ * the crosshead 1 mm up; returns where it stands. */
+static int32_t boot_scripted_plant(void)
 {
-    (void)state;
     fw_boot();
-    /* a 12 N/mm specimen that takes up 50 um of slack and breaks at 10.9 N,
-     * 20 mN rms noise and 0.5 N of load-cell offset (the tare's job) */
     fw_plant.k_mN_per_nm = 0.012;
     fw_plant.slack_nm = 50000;
     fw_plant.break_mN = 10900;
     fw_plant.noise_mN = 20;
     fw_plant.offset_mN = 500;
-    fw_place(1000000); /* the crosshead starts 1 mm up */
+    fw_place(1000000);
     fw_steps(10);
-    int32_t start = ctl_view()->position_nm;
+    return ctl_view()->position_nm;
+}
+
+static void test_a_whole_test_on_a_scripted_plant(void **state)
+{
+    (void)state;
+    int32_t start = boot_scripted_plant();
     hal_mock_tx_clear();
     fw_send_cmd(PROTO_CMD_START, 0);
     fw_step();
@@ -296,6 +304,32 @@ static void test_a_whole_test_on_a_scripted_plant(void **state)
     assert_int_equal(again.set_seq, 1);
 }
 
+/* A new test method downloaded (in IDLE, STOP twice after the break) while
+ * the result set is still being computed: the set is finished at once, with
+ * the broken test's method, before the new one applies. */
+static void test_a_method_download_finishes_the_result_set_first(void **state)
+{
+    (void)state;
+    boot_scripted_plant();
+    fw_send_cmd(PROTO_CMD_START, 0);
+    assert_true(fw_run_until_state(PROTO_STATE_BROKEN, 30000));
+    fw_send_cmd(PROTO_CMD_STOP, 0);
+    fw_step();
+    fw_send_cmd(PROTO_CMD_STOP, 0);
+    fw_step();
+    assert_int_equal(ctl_view()->state, PROTO_STATE_IDLE);
+    assert_false(ctl_view()->results_final); /* a few ticks after the break */
+    fw_send_sdo(0x2F, 0x2090, 0, ANALYSIS_MODULUS_REGRESSION); /* modulus_method */
+    fw_step();
+    assert_int_equal(ctl_view()->sdo_downloads, 1);
+    assert_true(ctl_view()->results_final);
+    assert_int_equal(ctl_view()->results[PROTO_RES_MODULUS].method, PROTO_METHOD_CHORD);
+    assert_true(ctl_view()->results[PROTO_RES_MODULUS].quality & PROTO_QUALITY_VALID);
+    assert_int_equal(ctl_view()->results[PROTO_RES_MODULUS].value,
+                     ctl_view()->results[PROTO_RES_MODULUS_CHORD].value);
+    assert_true(abs(ctl_view()->results[PROTO_RES_PEAK_FORCE].value - 10900) < 100);
+}
+
 static void test_stop_during_the_pull_holds_and_returns(void **state)
 {
     (void)state;
@@ -331,6 +365,7 @@ int main(void)
         cmocka_unit_test(test_commands_that_do_not_fit_are_refused_whole),
         cmocka_unit_test(test_break_detection),
         cmocka_unit_test(test_a_whole_test_on_a_scripted_plant),
+        cmocka_unit_test(test_a_method_download_finishes_the_result_set_first),
         cmocka_unit_test(test_stop_during_the_pull_holds_and_returns),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

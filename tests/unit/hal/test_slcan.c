@@ -82,7 +82,7 @@ static void test_emit_char_by_char(void **state)
 {
     (void)state;
     const uint8_t d[8] = { 0xF0, 0x0F, 0x5A, 0xA5, 0x00, 0xFF, 0x12, 0x9C };
-    const canid_t ids[] = { 0x000, 0x181, 0x7FF, 0x7FF | CAN_RTR_FLAG, 0x00000000U | CAN_EFF_FLAG,
+    const canid_t ids[] = { 0x000, 0x181, 0x7FF, 0x7FF | CAN_RTR_FLAG, CAN_EFF_FLAG, /* 29-bit id 0 */
                             0x1FFFFFFFU | CAN_EFF_FLAG, 0x0ABCDEF1U | CAN_EFF_FLAG | CAN_RTR_FLAG };
     for (size_t i = 0; i < sizeof ids / sizeof ids[0]; i++)
         for (uint8_t dlc = 0; dlc <= 8; dlc++) {
