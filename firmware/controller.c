@@ -81,6 +81,21 @@ static int32_t encoder_step_max_nm(int32_t max_velocity_nm_per_s)
     return step > 50000 ? step : 50000;
 }
 
+/* ---- the end-of-test analysis -------------------------------------------------------- */
+/* One tick's share of the result set's computation after a break (at most
+ * ANALYSIS_JOB_UNITS_PER_TICK units: the whole set in one tick would be ~270 000
+ * instructions on a Cortex-M3, 4 ms at 72 MHz); once it is done, the set goes
+ * out, one RESULT frame a tick, and the view has it. */
+static void analysis_step(uint32_t budget)
+{
+    if (!analysis_finishing(&ctl.analysis) || !analysis_finish_step(&ctl.analysis, budget))
+        return;
+    tele_results_begin(&ctl.tele, (uint8_t)ctl.seq.tests);
+    ctl.view.result_set_seq = (uint8_t)ctl.seq.tests;
+    for (uint32_t i = 0; i < PROTO_RES_COUNT; i++)
+        ctl.view.results[i] = ctl.analysis.res[i];
+}
+
 static void configure(void)
 {
     acq_cfg_t ac = {
@@ -139,6 +154,11 @@ static void configure(void)
     motion_configure(&ctl.motion, &mc);
     safety_configure(&ctl.safety, &sc);
     seq_configure(&ctl.seq, &qc);
+    /* a result set being computed is the broken test's configuration's: a
+     * new one (a download of the test method or the specimen, PARAM_IDLE: in
+     * IDLE within the ~135 ticks after a break) finishes it first, at once */
+    while (analysis_finishing(&ctl.analysis) && !analysis_cfg_equal(&ctl.analysis.cfg, &nc))
+        analysis_step(UINT32_MAX);
     analysis_configure(&ctl.analysis, &nc);
     tele_configure(&ctl.tele, &tc);
 }
@@ -197,11 +217,8 @@ static void enter(const seq_event_t *ev)
         break;
     case PROTO_STATE_BROKEN:
         motion_off(&ctl.motion);
-        analysis_finish(&ctl.analysis, ev->break_method);
-        tele_results_begin(&ctl.tele, (uint8_t)ctl.seq.tests);
-        ctl.view.result_set_seq = (uint8_t)ctl.seq.tests;
-        for (uint32_t i = 0; i < PROTO_RES_COUNT; i++)
-            ctl.view.results[i] = ctl.analysis.res[i];
+        /* the results are computed over the next ticks (analysis_step) */
+        analysis_finish_begin(&ctl.analysis, ev->break_method);
         break;
     case PROTO_STATE_RETURN:
         motion_goto(&ctl.motion, ctl.seq.start_position_nm, param_get(PARAM_RETURN_SPEED_UM_PER_MIN), pos);
@@ -314,6 +331,8 @@ static void on_host_cmd(const struct can_frame *f)
         return;
     }
     if (m.command == PROTO_CMD_RESULTS) {
+        if (analysis_finishing(&ctl.analysis))
+            return; /* deferred: the whole set goes out as soon as it is computed */
         if (!ctl.analysis.final) {
             refused(m.command, PROTO_REFUSED_NO_RESULTS);
             return;
@@ -474,7 +493,7 @@ static void update_view(int32_t v_nm_per_s, bool enable, uint8_t flags)
     v->sdo_uploads = ctl.sdo.uploads;
     v->sdo_aborts = ctl.sdo.aborts;
     v->last_sdo_abort = ctl.sdo.last_abort;
-    v->results_final = ctl.analysis.final; /* the results themselves: copied at the break */
+    v->results_final = ctl.analysis.final; /* the results themselves: copied when computed (analysis_step) */
 }
 
 /* The states in which the machine works for someone: a test, or a motion. */
@@ -583,7 +602,9 @@ void ctl_tick(void)
     /* 3. bus in */
     receive();
 
-    /* 4. analysis hook, then the sequence */
+    /* 4. analysis hook (a sample of the pull, or the results' share after
+     * the break), then the sequence */
+    analysis_step(ANALYSIS_JOB_UNITS_PER_TICK);
     if (ctl.seq.state == PROTO_STATE_PULL && ctl.fresh) {
         analysis_sample_t as = {
             .tick = ctl.now, .force_mN = ctl.acq.force_mN, .force_filt_mN = ctl.acq.force_filt_mN,
