@@ -513,14 +513,19 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
 
 
 /* The blocks [b0, b1) thread t of n runs: whole slabs, contiguous shares,
- * the first slabs % n threads one more. */
+ * each starting at the slab boundary nearest to t / n of the blocks (the
+ * last slab may be short: shares of slabs alone would be uneven). */
+static size_t share_start(size_t nb, size_t sb, size_t t, size_t n)
+{
+    const size_t slabs = (nb + sb - 1) / sb, s = (t * nb / n + sb / 2) / sb;
+    return (s < slabs ? s : slabs) * sb < nb ? (s < slabs ? s : slabs) * sb : nb;
+}
+
 static void thread_blocks(const dem_t *d, int t, int n, size_t *b0, size_t *b1)
 {
-    const size_t nb = active_blocks(d), sb = d->slab_blocks, slabs = (nb + sb - 1) / sb;
-    const size_t q = slabs / (size_t)n, r = slabs % (size_t)n, tt = (size_t)t;
-    const size_t s0 = tt * q + (tt < r ? tt : r), s1 = s0 + q + (tt < r ? 1 : 0);
-    *b0 = s0 * sb < nb ? s0 * sb : nb;
-    *b1 = s1 * sb < nb ? s1 * sb : nb;
+    const size_t nb = active_blocks(d), sb = d->slab_blocks;
+    *b0 = share_start(nb, sb, (size_t)t, (size_t)n);
+    *b1 = share_start(nb, sb, (size_t)t + 1, (size_t)n);
 }
 
 dem_share_t dem_force_thread_share(const dem_t *d, int t, int n)
@@ -535,6 +540,8 @@ dem_share_t dem_force_thread_share(const dem_t *d, int t, int n)
     }
     size_t b0, b1;
     thread_blocks(d, t, n, &b0, &b1);
+    if (b1 <= b0) /* no slab of its own (as many slabs as threads, unevenly long) */
+        return (dem_share_t){ 0U, 0U, 0U };
     dem_share_t s = slab_share(d, b0 / sb, (b1 + sb - 1) / sb);
     if (t == 0) { /* from the first sphere */
         s.span += s.lo;
