@@ -36,6 +36,19 @@ static inline void note_block_break(dem_bond_block_t *blk, size_t k, uint8_t mod
     blk->nbrk++;
 }
 
+/* A pair's result for the scatter: the force on i (fn along the normal plus
+ * the shear force) and n x Fs, which each side's lever arm makes its torque.
+ * o: a bond_pass_t or a contact list (their outputs have the same names). */
+#define PAIR_RESULT(o, k, fn, nx, ny, nz, fsx, fsy, fsz)                                          \
+    do {                                                                                           \
+        (o)->ofx[k] = (fn) * (nx) + (fsx);                                                         \
+        (o)->ofy[k] = (fn) * (ny) + (fsy);                                                         \
+        (o)->ofz[k] = (fn) * (nz) + (fsz);                                                         \
+        (o)->oqx[k] = (ny) * (fsz) - (nz) * (fsy);                                                 \
+        (o)->oqy[k] = (nz) * (fsx) - (nx) * (fsz);                                                 \
+        (o)->oqz[k] = (nx) * (fsy) - (ny) * (fsx);                                                 \
+    } while (0)
+
 /* The unbonded law on a pair's present state: compression only, Coulomb cap. */
 static inline void unbonded(double mu, double *fn, double *fsx, double *fsy, double *fsz)
 {
@@ -118,12 +131,7 @@ static void bond_pass_c(dem_bond_block_t *blk, const bond_pass_t *a, size_t k0, 
         a->sx[k] = fsx;
         a->sy[k] = fsy;
         a->sz[k] = fsz;
-        a->ofx[k] = fn * nx + fsx;
-        a->ofy[k] = fn * ny + fsy;
-        a->ofz[k] = fn * nz + fsz;
-        a->oqx[k] = ny * fsz - nz * fsy;
-        a->oqy[k] = nz * fsx - nx * fsz;
-        a->oqz[k] = nx * fsy - ny * fsx;
+        PAIR_RESULT(a, k, fn, nx, ny, nz, fsx, fsy, fsz);
         a->oai[k] = ai;
         a->oaj[k] = aj;
     }
@@ -250,12 +258,7 @@ static void unbond_flagged(const dem_t *d, dem_bond_block_t *blk, const bond_pas
         b->fsx[m] = fsx;
         b->fsy[m] = fsy;
         b->fsz[m] = fsz;
-        a->ofx[m] = fn * nx + fsx;
-        a->ofy[m] = fn * ny + fsy;
-        a->ofz[m] = fn * nz + fsz;
-        a->oqx[m] = ny * fsz - nz * fsy;
-        a->oqy[m] = nz * fsx - nx * fsz;
-        a->oqz[m] = nx * fsy - ny * fsx;
+        PAIR_RESULT(a, m, fn, nx, ny, nz, fsx, fsy, fsz);
     }
 }
 
@@ -791,12 +794,7 @@ __attribute__((noinline)) size_t dem_force_contacts(dem_t *d, dem_pairs_t *p, si
         p->fsx[k] = fsx;
         p->fsy[k] = fsy;
         p->fsz[k] = fsz;
-        p->ofx[k] = fn * nx + fsx;
-        p->ofy[k] = fn * ny + fsy;
-        p->ofz[k] = fn * nz + fsz;
-        p->oqx[k] = ny * fsz - nz * fsy;
-        p->oqy[k] = nz * fsx - nx * fsz;
-        p->oqz[k] = nx * fsy - ny * fsx;
+        PAIR_RESULT(p, k, fn, nx, ny, nz, fsx, fsy, fsz);
         p->oai[k] = ai;
         p->oaj[k] = aj;
     }
