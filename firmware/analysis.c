@@ -167,7 +167,7 @@ bool analysis_below_range(const analysis_cfg_t *cfg, int32_t force_mN)
     return (int64_t)force_mN < min_mN;
 }
 
-/* The free-running index of the sample before the largest one-reading fall of
+/* The running index (samples since the test began) of the sample before the largest one-reading fall of
  * the raw force in the history (the newest sample if there is no fall). */
 static uint32_t break_index(const analysis_t *a)
 {

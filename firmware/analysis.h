@@ -130,7 +130,7 @@ typedef struct {
 typedef struct {
     uint8_t phase;             /* 0: none runs */
     uint8_t break_method;
-    uint32_t bi;               /* the break point: its free-running index ... */
+    uint32_t bi;               /* the break point: its running index ... */
     analysis_sample_t br;      /* ... and the sample */
     bool local_yield;
     mod_curve_t curve;         /* its rec is pointed at the analysis's own at every step */
