@@ -175,15 +175,11 @@ int cli_calibrate(int argc, char **argv)
             usage(stdout);
             return CLI_EXIT_OK;
         default:
-            fprintf(stderr, "tensile calibrate: unknown or incomplete option '%s'\n", argv[optind - 1]);
-            usage(stderr);
-            return CLI_EXIT_USAGE;
+            return cli_bad_option("calibrate", argv, usage);
         }
     }
-    if (optind < argc) {
-        fprintf(stderr, "tensile calibrate: unexpected argument '%s'\n", argv[optind]);
+    if (cli_extra_argument("calibrate", argc, argv))
         return CLI_EXIT_USAGE;
-    }
     if (material != NULL) {
         const bool dry = strcmp(material, "dry") == 0;
         if (c.modulus_mpa == 0)

@@ -4,6 +4,7 @@
 #include <stdio.h>                /* printf, fprintf */
 #include <string.h>               /* strerror, strrchr */
 #include "cli.h"                  /* exit codes */
+#include "cli_options.h"          /* cli_extra_argument */
 #include "host/common/od.h"       /* od_write_eds */
 #include "host/common/outfile.h"  /* outfile_t: whole or nothing */
 
@@ -28,10 +29,8 @@ int cli_eds(int argc, char **argv)
             return CLI_EXIT_USAGE;
         }
     }
-    if (optind < argc) {
-        fprintf(stderr, "tensile eds: unexpected argument '%s'\n", argv[optind]);
+    if (cli_extra_argument("eds", argc, argv))
         return CLI_EXIT_USAGE;
-    }
     if (out == NULL)
         return od_write_eds(stdout) == 0 && fflush(stdout) == 0 ? CLI_EXIT_OK : CLI_EXIT_IO;
     char dir[4096];

@@ -161,9 +161,7 @@ int cli_gateway(int argc, char **argv)
             break;
         case 'h': usage(stdout); return CLI_EXIT_OK;
         default:
-            fprintf(stderr, "tensile gateway: unknown or incomplete option '%s'\n", argv[optind - 1]);
-            usage(stderr);
-            return CLI_EXIT_USAGE;
+            return cli_bad_option("gateway", argv, usage);
         }
     }
     if (serial == NULL || bus == NULL || optind < argc) {

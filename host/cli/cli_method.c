@@ -93,9 +93,7 @@ int cli_method(int argc, char **argv)
             usage(stdout);
             return CLI_EXIT_OK;
         }
-        fprintf(stderr, "tensile method: unknown or incomplete option '%s'\n", argv[optind - 1]);
-        usage(stderr);
-        return CLI_EXIT_USAGE;
+        return cli_bad_option("method", argv, usage);
     }
     if (optind != argc - 1) {
         fprintf(stderr, "tensile method save: %s\n", optind >= argc ? "wants a FILE" : "one FILE only");

@@ -276,9 +276,7 @@ int cli_firmware(int argc, char **argv)
             break;
         case 'h': firmware_usage(stdout); return CLI_EXIT_OK;
         default:
-            fprintf(stderr, "tensile firmware: unknown or incomplete option '%s'\n", argv[optind - 1]);
-            firmware_usage(stderr);
-            return CLI_EXIT_USAGE;
+            return cli_bad_option("firmware", argv, firmware_usage);
         }
     }
     if (bus == NULL || optind < argc) {
@@ -518,9 +516,7 @@ int cli_plant(int argc, char **argv)
         case 'N': realtime = false; break;
         case 'h': plant_usage(stdout); return CLI_EXIT_OK;
         default:
-            fprintf(stderr, "tensile plant: unknown or incomplete option '%s'\n", argv[optind - 1]);
-            plant_usage(stderr);
-            return CLI_EXIT_USAGE;
+            return cli_bad_option("plant", argv, plant_usage);
         }
     }
     if (bus == NULL || optind < argc) {
@@ -847,9 +843,7 @@ int cli_console(int argc, char **argv)
         case 'n': want_plot = false; break;
         case 'h': console_usage(stdout); return CLI_EXIT_OK;
         default:
-            fprintf(stderr, "tensile console: unknown or incomplete option '%s'\n", argv[optind - 1]);
-            console_usage(stderr);
-            return CLI_EXIT_USAGE;
+            return cli_bad_option("console", argv, console_usage);
         }
     }
     if (bus == NULL || optind < argc) {

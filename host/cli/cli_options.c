@@ -1,12 +1,29 @@
 /* cli_options.c - the options every test-running subcommand shares (see cli_options.h). */
 #include "cli_options.h"
 #include <errno.h>  /* errno */
+#include <getopt.h> /* optind */
 #include <signal.h> /* sigaction */
 #include <stdio.h>  /* fprintf */
 #include <stdint.h> /* UINT64_MAX */
 #include <stdlib.h> /* strtod, strtoull */
 #include <string.h> /* strlen, strcpy */
+#include "cli.h"                /* CLI_EXIT_USAGE */
 #include "host/common/method.h" /* method_load */
+
+int cli_bad_option(const char *cmd, char *const argv[], void (*usage)(FILE *))
+{
+    fprintf(stderr, "tensile %s: unknown or incomplete option '%s'\n", cmd, argv[optind - 1]);
+    usage(stderr);
+    return CLI_EXIT_USAGE;
+}
+
+bool cli_extra_argument(const char *cmd, int argc, char *const argv[])
+{
+    if (optind >= argc)
+        return false;
+    fprintf(stderr, "tensile %s: unexpected argument '%s'\n", cmd, argv[optind]);
+    return true;
+}
 
 bool cli_parse_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out)
 {

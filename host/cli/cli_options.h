@@ -5,6 +5,7 @@
 #include "host/lockstep/run.h" /* run_config_t */
 
 #include <stdbool.h>           /* bool */
+#include <stdio.h>             /* FILE */
 
 /* getopt_long letters of the shared options: --seed N, --specimen NAME,
  * --set KEY=VALUE, --max-time S, --method FILE. Put them in each command's
@@ -31,5 +32,12 @@ int cli_stop_signal(void);
 /* --out DIR: a directory name (not empty); false with the message printed. */
 bool cli_out_dir(const char *cmd, const char *text, const char **out);
 bool cli_parse_number(const char *cmd, const char *opt, const char *text, double lo, double hi, double *out);
+
+/* An option getopt refused (unknown, or its argument missing): the message
+ * naming it, the command's usage on stderr; returns CLI_EXIT_USAGE. */
+int cli_bad_option(const char *cmd, char *const argv[], void (*usage)(FILE *));
+/* Arguments left after the options (argv[optind] on): the message naming the
+ * first; true when there is one. */
+bool cli_extra_argument(const char *cmd, int argc, char *const argv[]);
 
 #endif /* CLI_OPTIONS_H */

@@ -2,6 +2,7 @@
 #include <getopt.h>               /* getopt_long */
 #include <stdio.h>                /* printf */
 #include "cli.h"                  /* exit codes */
+#include "cli_options.h"          /* cli_extra_argument */
 #include "host/common/settings.h" /* settings_print_table */
 
 int cli_params(int argc, char **argv)
@@ -19,10 +20,8 @@ int cli_params(int argc, char **argv)
         }
         return CLI_EXIT_USAGE;
     }
-    if (optind < argc) {
-        fprintf(stderr, "tensile params: unexpected argument '%s'\n", argv[optind]);
+    if (cli_extra_argument("params", argc, argv))
         return CLI_EXIT_USAGE;
-    }
     settings_print_table(stdout);
     return CLI_EXIT_OK;
 }

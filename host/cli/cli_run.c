@@ -249,15 +249,11 @@ int cli_run(int argc, char **argv)
             usage(stdout);
             return CLI_EXIT_OK;
         default:
-            fprintf(stderr, "tensile run: unknown or incomplete option '%s'\n", argv[optind - 1]);
-            usage(stderr);
-            return CLI_EXIT_USAGE;
+            return cli_bad_option("run", argv, usage);
         }
     }
-    if (optind < argc) {
-        fprintf(stderr, "tensile run: unexpected argument '%s'\n", argv[optind]);
+    if (cli_extra_argument("run", argc, argv))
         return CLI_EXIT_USAGE;
-    }
 
     /* From here on a signal stops the test instead of the process; one that
      * comes before the test has started leaves nothing behind. */

@@ -154,9 +154,7 @@ int cli_series(int argc, char **argv)
             usage(stdout);
             return CLI_EXIT_OK;
         default:
-            fprintf(stderr, "tensile series: unknown or incomplete option '%s'\n", argv[optind - 1]);
-            usage(stderr);
-            return CLI_EXIT_USAGE;
+            return cli_bad_option("series", argv, usage);
         }
     }
     const char *plan_arg = optind < argc ? argv[optind] : NULL;
