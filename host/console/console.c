@@ -1,5 +1,6 @@
 /* console.c - the operator's node: configure, start, record (see console.h). */
 #include "console.h"
+#include "console_rx.h"       /* console_rx_decode */
 #include "proto/proto_text.h" /* proto_*_name */
 #include <stdio.h>            /* snprintf */
 #include <string.h>           /* memset */
@@ -273,72 +274,37 @@ static void on_emcy(console_t *c, uint8_t node, const proto_emcy_t *m)
 
 static void dispatch(console_t *c, const struct can_frame *f)
 {
-    proto_err_t err = PROTO_OK;
-    switch (f->can_id) {
-    case PROTO_ID_SYNC:
+    console_rx_t rx;
+    if (console_rx_decode(f, &rx) != PROTO_OK) {
+        c->stats.malformed++;
+        return;
+    }
+    switch (rx.kind) {
+    case CONSOLE_RX_SYNC:
         c->syncs++;
         if (c->heartbeat_syncs > 0 && c->syncs % c->heartbeat_syncs == 0)
             send_heartbeat(c, PROTO_HB_OPERATIONAL);
-        return;
-    case PROTO_ID_HEARTBEAT(PROTO_NODE_CONTROLLER): {
-        proto_heartbeat_t m;
-        if ((err = proto_decode_heartbeat(f, PROTO_NODE_CONTROLLER, &m)) != PROTO_OK)
-            break;
+        break;
+    case CONSOLE_RX_HEARTBEAT:
         if (c->phase == CONSOLE_WAIT_BOOT) {
             set_phase(c, CONSOLE_CONFIGURE);
             send_next_param(c);
-        } else if (m.state == PROTO_HB_BOOTUP) {
+        } else if (rx.m.heartbeat.state == PROTO_HB_BOOTUP) {
             /* A boot-up after ours: the controller reset (watchdog, power)
              * and forgot the test, its parameters and its results. */
             c->stats.controller_resets++;
             if (!console_finished(c))
                 fail(c, "the controller reset during the test (a boot-up heartbeat): the test is lost");
         }
-        return;
-    }
-    case PROTO_ID_SDO_TX(PROTO_NODE_CONTROLLER): {
-        proto_sdo_t m;
-        if ((err = proto_decode_sdo(f, f->can_id, &m)) == PROTO_OK)
-            on_sdo(c, &m);
         break;
+    case CONSOLE_RX_SDO: on_sdo(c, &rx.m.sdo); break;
+    case CONSOLE_RX_STATUS: on_status(c, &rx.m.status); break;
+    case CONSOLE_RX_TELEM_FORCE: on_telem_force(c, &rx.m.force); break;
+    case CONSOLE_RX_TELEM_MOTION: on_telem_motion(c, &rx.m.motion); break;
+    case CONSOLE_RX_RESULT: on_result(c, &rx.m.result); break;
+    case CONSOLE_RX_EMCY: on_emcy(c, rx.node, &rx.m.emcy); break;
+    case CONSOLE_RX_NONE: break; /* traffic between other nodes */
     }
-    case PROTO_ID_STATUS: {
-        proto_status_t m;
-        if ((err = proto_decode_status(f, &m)) == PROTO_OK)
-            on_status(c, &m);
-        break;
-    }
-    case PROTO_ID_TELEM_FORCE: {
-        proto_telem_force_t m;
-        if ((err = proto_decode_telem_force(f, &m)) == PROTO_OK)
-            on_telem_force(c, &m);
-        break;
-    }
-    case PROTO_ID_TELEM_MOTION: {
-        proto_telem_motion_t m;
-        if ((err = proto_decode_telem_motion(f, &m)) == PROTO_OK)
-            on_telem_motion(c, &m);
-        break;
-    }
-    case PROTO_ID_RESULT: {
-        proto_result_t m;
-        if ((err = proto_decode_result(f, &m)) == PROTO_OK)
-            on_result(c, &m);
-        break;
-    }
-    case PROTO_ID_EMCY(PROTO_NODE_CONTROLLER):
-    case PROTO_ID_EMCY(PROTO_NODE_PLANT): {
-        proto_emcy_t m;
-        uint8_t node = (uint8_t)(f->can_id - PROTO_ID_EMCY(0));
-        if ((err = proto_decode_emcy(f, node, &m)) == PROTO_OK)
-            on_emcy(c, node, &m);
-        break;
-    }
-    default:
-        return; /* traffic between other nodes */
-    }
-    if (err != PROTO_OK)
-        c->stats.malformed++;
 }
 
 void console_feed(console_t *c, const struct can_frame *f)

@@ -1,5 +1,6 @@
 /* operator.c - an operator's interactive session with a running machine (see operator.h). */
 #include "operator.h"
+#include "console_rx.h"       /* console_rx_decode */
 #include <ctype.h>            /* isspace */
 #include <math.h>             /* isfinite, fabs, llround */
 #include <stdarg.h>           /* va_list */
@@ -264,57 +265,30 @@ static void on_sdo(op_t *op, const proto_sdo_t *m)
 
 static void dispatch(op_t *op, const struct can_frame *f)
 {
-    proto_err_t err = PROTO_OK;
-    switch (f->can_id) {
-    case PROTO_ID_SYNC:
+    console_rx_t rx;
+    if (console_rx_decode(f, &rx) != PROTO_OK) {
+        op->malformed++;
+        return;
+    }
+    switch (rx.kind) {
+    case CONSOLE_RX_SYNC:
         op->syncs++;
         if (op->heartbeat_syncs > 0 && op->syncs % op->heartbeat_syncs == 0)
             send_heartbeat(op, PROTO_HB_OPERATIONAL);
-        return;
-    case PROTO_ID_STATUS: {
-        proto_status_t m;
-        if ((err = proto_decode_status(f, &m)) == PROTO_OK)
-            on_status(op, &m);
         break;
-    }
-    case PROTO_ID_TELEM_FORCE: {
-        proto_telem_force_t m;
-        if ((err = proto_decode_telem_force(f, &m)) == PROTO_OK)
-            on_telem_force(op, &m);
-        break;
-    }
-    case PROTO_ID_TELEM_MOTION: {
-        proto_telem_motion_t m;
-        if ((err = proto_decode_telem_motion(f, &m)) == PROTO_OK)
-            on_telem_motion(op, &m);
-        break;
-    }
-    case PROTO_ID_SDO_TX(PROTO_NODE_CONTROLLER): {
-        proto_sdo_t m;
-        if ((err = proto_decode_sdo(f, f->can_id, &m)) == PROTO_OK)
-            on_sdo(op, &m);
-        break;
-    }
-    case PROTO_ID_EMCY(PROTO_NODE_CONTROLLER):
-    case PROTO_ID_EMCY(PROTO_NODE_PLANT): {
-        proto_emcy_t m;
-        uint8_t node = (uint8_t)(f->can_id - PROTO_ID_EMCY(0));
-        if ((err = proto_decode_emcy(f, node, &m)) == PROTO_OK)
-            on_emcy(op, node, &m);
-        break;
-    }
-    case PROTO_ID_HEARTBEAT(PROTO_NODE_CONTROLLER): {
-        proto_heartbeat_t m;
-        if ((err = proto_decode_heartbeat(f, PROTO_NODE_CONTROLLER, &m)) == PROTO_OK && m.state == PROTO_HB_BOOTUP &&
-            op->have_status)
+    case CONSOLE_RX_HEARTBEAT:
+        if (rx.m.heartbeat.state == PROTO_HB_BOOTUP && op->have_status)
             op_log(op, "the controller booted (a boot-up heartbeat): its parameters are its defaults again");
         break;
+    case CONSOLE_RX_SDO: on_sdo(op, &rx.m.sdo); break;
+    case CONSOLE_RX_STATUS: on_status(op, &rx.m.status); break;
+    case CONSOLE_RX_TELEM_FORCE: on_telem_force(op, &rx.m.force); break;
+    case CONSOLE_RX_TELEM_MOTION: on_telem_motion(op, &rx.m.motion); break;
+    case CONSOLE_RX_EMCY: on_emcy(op, rx.node, &rx.m.emcy); break;
+    case CONSOLE_RX_RESULT: /* the recording console (op->rec) takes the results */
+    case CONSOLE_RX_NONE:
+        break;
     }
-    default:
-        return;
-    }
-    if (err != PROTO_OK)
-        op->malformed++;
 }
 
 void op_feed(op_t *op, const struct can_frame *f)
