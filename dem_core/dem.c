@@ -125,8 +125,7 @@ void dem_destroy(dem_t *d)
     if (d == NULL)
         return;
     double *arrays[] = { d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz,
-                         d->fx, d->fy, d->fz, d->tx, d->ty, d->tz, d->r, d->inv_m,
-                         d->inv_i, d->mass_real, d->x0, d->y0, d->z0 };
+                         d->f, d->r, d->inv_m, d->inv_i, d->mass_real, d->x0, d->y0, d->z0 };
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++)
         free(arrays[k]);
     free(d->dref_w);
@@ -262,8 +261,7 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
     const size_t n = in->n;
     d->n = n;
     double **arrays[] = { &d->x, &d->y, &d->z, &d->vx, &d->vy, &d->vz, &d->wx, &d->wy, &d->wz,
-                          &d->fx, &d->fy, &d->fz, &d->tx, &d->ty, &d->tz, &d->r, &d->inv_m,
-                          &d->inv_i, &d->mass_real, &d->x0, &d->y0, &d->z0 };
+                          &d->r, &d->inv_m, &d->inv_i, &d->mass_real, &d->x0, &d->y0, &d->z0 };
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++)
         if ((*arrays[k] = calloc(n, sizeof(double))) == NULL)
             goto oom;
@@ -275,11 +273,13 @@ dem_t *dem_create(const dem_config_t *cfg, const dem_input_t *in, uint64_t seed,
     d->kin_live = calloc(n, sizeof *d->kin_live);
     d->tslot = aligned_alloc(64, (size_t)d->threads_max * sizeof *d->tslot);
     d->ps = aligned_alloc(64, DEM_PS_STRIDE * sizeof(double) * (n ? n : 1));
+    d->f = aligned_alloc(64, DEM_F_STRIDE * sizeof(double) * (n ? n : 1));
     d->dref_w = calloc(n, sizeof *d->dref_w); /* 0: damping from rest until told */
     d->ke_term = calloc(n, sizeof *d->ke_term);
     if (!d->group || !d->orig || !d->slot || !d->nbond || !d->mark || !d->kin_live || !d->ps ||
-        !d->dref_w || !d->ke_term || !d->tslot)
+        !d->f || !d->dref_w || !d->ke_term || !d->tslot)
         goto oom;
+    memset(d->f, 0, DEM_F_STRIDE * sizeof(double) * n);
     /* Free particles first, then each group's members; input order within each. */
     size_t at = 0;
     for (int g = -1; g < DEM_MAX_GROUPS; g++) {
@@ -502,9 +502,10 @@ static void forces_owed(dem_t *d, int t, int nt, const dem_share_t *own, bool st
         const int g = d->group[i];
         if (!(own->groups >> g & 1U))
             continue;
-        gf[g][0] += d->fx[i];
-        gf[g][1] += d->fy[i];
-        gf[g][2] += d->fz[i];
+        const double *fr = dem_force_rec(d, i);
+        gf[g][0] += fr[DEM_F];
+        gf[g][1] += fr[DEM_F + 1];
+        gf[g][2] += fr[DEM_F + 2];
     }
     for (int g = 0; g < DEM_MAX_GROUPS; g++) {
         if (!(own->groups >> g & 1U))
@@ -670,19 +671,20 @@ double dem_group_response(dem_t *d, int g, int axis, double delta_m, long n)
     /* Everything a few steps change, saved: particle state, the spring
      * histories of every list, the groups, the clock. */
     const size_t np = d->n, no = d->broken.n;
-    double *const parr[] = { d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz,
-                             d->fx, d->fy, d->fz, d->tx, d->ty, d->tz };
-    const size_t npa = sizeof parr / sizeof parr[0];
+    double *const parr[] = { d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz };
+    const size_t npa = sizeof parr / sizeof parr[0], nf = DEM_F_STRIDE * np;
     dem_pairs_t *const lists[3] = { &d->bonds, &d->broken, &d->nbr };
     size_t nstate = 0;
     for (int l = 0; l < 3; l++)
         nstate += dem_pairs_state_len(lists[l]);
-    double *save = malloc((npa * np + nstate + 1) * sizeof *save);
+    double *save = malloc((npa * np + nf + nstate + 1) * sizeof *save);
     if (save == NULL)
         return NAN;
     double *w = save;
     for (size_t a = 0; a < npa; a++, w += np)
         memcpy(w, parr[a], np * sizeof *w);
+    memcpy(w, d->f, nf * sizeof *w);
+    w += nf;
     for (int l = 0; l < 3; l++)
         w = dem_pairs_state_save(lists[l], w);
     double gv[DEM_MAX_GROUPS][3], gw[DEM_MAX_GROUPS][3];
@@ -711,6 +713,8 @@ double dem_group_response(dem_t *d, int g, int axis, double delta_m, long n)
         const double *r = save;
         for (size_t a = 0; a < npa; a++, r += np)
             memcpy(parr[a], r, np * sizeof *r);
+        memcpy(d->f, r, nf * sizeof *r);
+        r += nf;
         for (int l = 0; l < 3; l++)
             r = dem_pairs_state_load(lists[l], r);
         memcpy(d->gv, gv, sizeof gv);
@@ -786,12 +790,12 @@ void dem_particle(const dem_t *d, size_t id, dem_particle_t *p)
         p->pos[2] = d->z[i];
     }
     const double v[3] = { d->vx[i], d->vy[i], d->vz[i] }, w[3] = { d->wx[i], d->wy[i], d->wz[i] };
-    const double f[3] = { d->fx[i], d->fy[i], d->fz[i] }, t[3] = { d->tx[i], d->ty[i], d->tz[i] };
+    const double *fr = dem_force_rec(d, i);
     for (int k = 0; k < 3; k++) {
         p->vel[k] = v[k];
         p->spin[k] = w[k];
-        p->force[k] = f[k];
-        p->torque[k] = t[k];
+        p->force[k] = fr[DEM_F + k];
+        p->torque[k] = fr[DEM_T + k];
     }
     p->radius = d->r[i];
     p->mass_kg = d->mass_real[i];
@@ -925,13 +929,13 @@ void dem_force_balance(const dem_t *d, double f[3], double m[3])
         /* Forces and positions agree between steps; members that are not live
          * carry no force (and may not have been moved yet). */
         const double p[3] = { d->x[i], d->y[i], d->z[i] };
-        const double F[3] = { d->fx[i], d->fy[i], d->fz[i] };
+        const double *fr = dem_force_rec(d, i), *F = fr + DEM_F, *T = fr + DEM_T;
         sf[0] += F[0];
         sf[1] += F[1];
         sf[2] += F[2];
-        sm[0] += p[1] * F[2] - p[2] * F[1] + d->tx[i];
-        sm[1] += p[2] * F[0] - p[0] * F[2] + d->ty[i];
-        sm[2] += p[0] * F[1] - p[1] * F[0] + d->tz[i];
+        sm[0] += p[1] * F[2] - p[2] * F[1] + T[0];
+        sm[1] += p[2] * F[0] - p[0] * F[2] + T[1];
+        sm[2] += p[0] * F[1] - p[1] * F[0] + T[2];
     }
     for (int k = 0; k < 3; k++) {
         f[k] = sf[k];

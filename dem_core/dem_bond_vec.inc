@@ -63,6 +63,28 @@ VEC_INLINE int VN(any)(VM m)
     return o != 0;
 }
 
+/* rec[DEM_OUT_STRIDE * l + c] = lanes[c][l]: VW bonds' records from eight
+ * vectors of lanes (the transposes of the record loader, the other way). */
+VEC_INLINE void VN(lanes_to_records)(const V lanes[8], double *rec)
+{
+#if VW == 4
+    vd4 lo[4], hi[4];
+    vd4_transpose(lanes, lo);
+    vd4_transpose(lanes + 4, hi);
+#pragma GCC unroll 4
+    for (int l = 0; l < 4; l++) {
+        VN(store)(rec + DEM_OUT_STRIDE * l, lo[l]);
+        VN(store)(rec + DEM_OUT_STRIDE * l + 4, hi[l]);
+    }
+#else
+    vd8 r[8];
+    vd8_transpose(lanes, r);
+#pragma GCC unroll 8
+    for (int l = 0; l < 8; l++)
+        VN(store)(rec + DEM_OUT_STRIDE * l, r[l]);
+#endif
+}
+
 /* Pass 1 for bonds [k0, n), eight at a time; returns where it stopped (the
  * rest is the C pass's). */
 VEC_INLINE size_t VN(bond_pass)(dem_bond_block_t *blk, const bond_pass_t *a, size_t k0, size_t n,
@@ -121,14 +143,11 @@ VEC_INLINE size_t VN(bond_pass)(dem_bond_block_t *blk, const bond_pass_t *a, siz
             VN(store)(a->sx + k, fsx);
             VN(store)(a->sy + k, fsy);
             VN(store)(a->sz + k, fsz);
-            VN(store)(a->ofx + k, fn * nx + fsx);
-            VN(store)(a->ofy + k, fn * ny + fsy);
-            VN(store)(a->ofz + k, fn * nz + fsz);
-            VN(store)(a->oqx + k, ny * fsz - nz * fsy);
-            VN(store)(a->oqy + k, nz * fsx - nx * fsz);
-            VN(store)(a->oqz + k, nx * fsy - ny * fsx);
-            VN(store)(a->oai + k, ai);
-            VN(store)(a->oaj + k, aj);
+            /* The lanes turned into the bonds' records, Fx Fy Fz ai qx qy qz aj. */
+            const V out[8] = { fn * nx + fsx,       fn * ny + fsy,       fn * nz + fsz,
+                               ai,                  ny * fsz - nz * fsy, nz * fsx - nx * fsz,
+                               nx * fsy - ny * fsx, aj };
+            VN(lanes_to_records)(out, a->out + DEM_OUT_STRIDE * k);
         }
     }
     if (strain) {

@@ -84,7 +84,8 @@ int dem_bonds_make(dem_t *d, uint64_t seed)
     /* The contact-bond pass works in blocks and sums runs; the parallel one does not. */
     if (kind == DEM_PAIRS_BOND && dem_force_blocks_make(d) != 0)
         return -1;
-    d->scratch = malloc((size_t)d->threads_max * 8 * DEM_BOND_BLOCK * sizeof *d->scratch);
+    d->scratch = aligned_alloc(64, (size_t)d->threads_max * DEM_OUT_STRIDE * DEM_BOND_BLOCK *
+                                       sizeof *d->scratch);
     d->brk_cap = b->n + 1;
     d->brk_idx = malloc(d->brk_cap * sizeof *d->brk_idx);
     d->brk_mode = malloc(d->brk_cap * sizeof *d->brk_mode);

@@ -38,7 +38,8 @@ static inline void note_block_break(dem_bond_block_t *blk, size_t k, uint8_t mod
 
 /* A pair's result for the scatter: the force on i (fn along the normal plus
  * the shear force) and n x Fs, which each side's lever arm makes its torque.
- * o: a bond_pass_t or a contact list (their outputs have the same names). */
+ * PAIR_RESULT into a contact list's output fields; BOND_RESULT into a contact
+ * bond's record (DEM_OUT_STRIDE), whose lever arms pass 1 writes beside. */
 #define PAIR_RESULT(o, k, fn, nx, ny, nz, fsx, fsy, fsz)                                          \
     do {                                                                                           \
         (o)->ofx[k] = (fn) * (nx) + (fsx);                                                         \
@@ -47,6 +48,16 @@ static inline void note_block_break(dem_bond_block_t *blk, size_t k, uint8_t mod
         (o)->oqx[k] = (ny) * (fsz) - (nz) * (fsy);                                                 \
         (o)->oqy[k] = (nz) * (fsx) - (nx) * (fsz);                                                 \
         (o)->oqz[k] = (nx) * (fsy) - (ny) * (fsx);                                                 \
+    } while (0)
+#define BOND_RESULT(rec, fn, nx, ny, nz, fsx, fsy, fsz)                                            \
+    do {                                                                                           \
+        double *r_ = (rec);                                                                        \
+        r_[0] = (fn) * (nx) + (fsx);                                                               \
+        r_[1] = (fn) * (ny) + (fsy);                                                               \
+        r_[2] = (fn) * (nz) + (fsz);                                                               \
+        r_[4] = (ny) * (fsz) - (nz) * (fsy);                                                       \
+        r_[5] = (nz) * (fsx) - (nx) * (fsz);                                                       \
+        r_[6] = (nx) * (fsy) - (ny) * (fsx);                                                       \
     } while (0)
 
 /* The unbonded law on a pair's present state: compression only, Coulomb cap. */
@@ -69,10 +80,11 @@ static inline void unbonded(double mu, double *fn, double *fsx, double *fsy, dou
 /* Contact bonds in two passes, so that the heavy one has no scatter and no branch:
  *  1. per bond (vectorisable: the two spheres' state gathered): the normal and
  *     the updated shear force, written back, and the pair's force F on i, n x fs
- *     and the two lever arms into scratch; a bond at or past a strength is only
- *     flagged;
+ *     and the two lever arms into the bond's record in scratch; a bond at or
+ *     past a strength is only flagged;
  *  2. the flagged bonds get the unbonded law instead (rare, scalar), then every
- *     bond's force and moments are added to its two spheres (scalar scatter).
+ *     bond's force and moments are added to its two spheres (the scatter, a
+ *     bond at a time, each share two four-lane vectors).
  * The vector and the plain C pass do the same operations in the same order
  * (separate multiplies and adds, correctly rounded sqrt and division), so they
  * give the same bits; test_dem_kernel checks that on every path. */
@@ -84,8 +96,7 @@ typedef struct {
     const double *restrict ps; /* the vector pass's sphere records (DEM_PS_STRIDE) */
     const double *restrict rest, *restrict lever, *restrict sn, *restrict ss;
     double *restrict sx, *restrict sy, *restrict sz;
-    double *restrict ofx, *restrict ofy, *restrict ofz, *restrict oqx, *restrict oqy, *restrict oqz;
-    double *restrict oai, *restrict oaj;
+    double *restrict out; /* bond k's record from DEM_OUT_STRIDE * k */
     /* The strain energy's sums of u^2 (u = dist - rest) and fs^2, bond k in lane
      * k % 8, so that the vector and the C pass add the same terms in the same
      * order; bonds at a strength are left to unbond_flagged. NULL: not wanted. */
@@ -131,9 +142,10 @@ static void bond_pass_c(dem_bond_block_t *blk, const bond_pass_t *a, size_t k0, 
         a->sx[k] = fsx;
         a->sy[k] = fsy;
         a->sz[k] = fsz;
-        PAIR_RESULT(a, k, fn, nx, ny, nz, fsx, fsy, fsz);
-        a->oai[k] = ai;
-        a->oaj[k] = aj;
+        double *rec = a->out + DEM_OUT_STRIDE * k;
+        BOND_RESULT(rec, fn, nx, ny, nz, fsx, fsy, fsz);
+        rec[3] = ai;
+        rec[7] = aj;
     }
 }
 
@@ -226,7 +238,7 @@ void dem_force_clear_members(dem_t *d, unsigned groups)
     for (size_t q = 0; q < d->nkin_live; q++) {
         const size_t i = d->kin_live[q];
         if (groups >> d->group[i] & 1U)
-            d->fx[i] = d->fy[i] = d->fz[i] = d->tx[i] = d->ty[i] = d->tz[i] = 0.0;
+            dem_force_clear(d, i);
     }
 }
 
@@ -258,7 +270,7 @@ static void unbond_flagged(const dem_t *d, dem_bond_block_t *blk, const bond_pas
         b->fsx[m] = fsx;
         b->fsy[m] = fsy;
         b->fsz[m] = fsz;
-        PAIR_RESULT(a, m, fn, nx, ny, nz, fsx, fsy, fsz);
+        BOND_RESULT(a->out + DEM_OUT_STRIDE * m, fn, nx, ny, nz, fsx, fsy, fsz);
     }
 }
 
@@ -313,7 +325,7 @@ int dem_force_blocks_make(dem_t *d)
     for (size_t q = 0; q < nblocks; q++) {
         /* At most one spill per bond's j and one per run of i. */
         d->blocks[q].spill_p = malloc(2 * DEM_BOND_BLOCK * sizeof *d->blocks[q].spill_p);
-        d->blocks[q].spill_v = malloc(2 * DEM_BOND_BLOCK * 6 * sizeof *d->blocks[q].spill_v);
+        d->blocks[q].spill_v = aligned_alloc(32, 2 * DEM_BOND_BLOCK * DEM_F_STRIDE * sizeof(double));
         if (d->blocks[q].spill_p == NULL || d->blocks[q].spill_v == NULL)
             return -1;
     }
@@ -351,55 +363,146 @@ void dem_force_blocks_free(dem_t *d)
  * order gives the right sums. A sphere outside the block's own range [lo, hi)
  * gets its share through the block's spill list instead, applied after every
  * block in block order: each sphere then receives its sums in one order, on
- * any number of threads. */
-static inline void spill(dem_bond_block_t *blk, uint32_t p, double fx, double fy, double fz,
-                         double tx, double ty, double tz)
+ * any number of threads.
+ *
+ * On AVX2 and AVX-512 every share is two four-lane vectors, the force and the
+ * torque with a zero lane each, added to the sphere's record (DEM_F_STRIDE):
+ * lane by lane the same adds as six scalars, so the same bits, in about half
+ * the instructions. The baseline copy (SSE2, and aarch64's) adds the six
+ * scalars: there GCC splits a four-lane vector in halves and keeps the run's
+ * sums in memory, and the vector body made the scalar path 10 % slower. */
+VEC_INLINE vd4 load4(const double *p)
+{
+    vd4 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+VEC_INLINE void store4(double *p, vd4 v)
+{
+    memcpy(p, &v, sizeof v);
+}
+
+/* (a0, a1, a2, 0): a record half without its fourth lane. A mask rather than
+ * a shuffle: two ANDs on SSE2, where GCC builds the shuffle through memory. */
+VEC_INLINE vd4 xyz0(vd4 a)
+{
+    const vm4 keep = { -1, -1, -1, 0 };
+    return (vd4)((vm4)a & keep);
+}
+
+VEC_INLINE void spill(dem_bond_block_t *blk, uint32_t p, vd4 f, vd4 t)
 {
     const size_t e = blk->nspill++;
-    double *v = blk->spill_v + 6 * e;
+    double *v = blk->spill_v + DEM_F_STRIDE * e;
     blk->spill_lo = p < blk->spill_lo ? p : blk->spill_lo;
     blk->spill_hi = p + 1 > blk->spill_hi ? p + 1 : blk->spill_hi;
     blk->spill_p[e] = p;
-    v[0] = fx;
-    v[1] = fy;
-    v[2] = fz;
-    v[3] = tx;
-    v[4] = ty;
-    v[5] = tz;
+    store4(v + DEM_F, f);
+    store4(v + DEM_T, t);
 }
 
-static void scatter_block(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a, size_t k0,
+/* A share added to sphere p's record. */
+VEC_INLINE void add_share(double *rec, vd4 f, vd4 t)
+{
+    store4(rec + DEM_F, load4(rec + DEM_F) + f);
+    store4(rec + DEM_T, load4(rec + DEM_T) + t);
+}
+
+VEC_INLINE void scatter_body(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a, size_t k0,
+                             size_t k1, const dem_share_t *own)
+{
+    const dem_pairs_t *b = &d->bonds;
+    double *restrict f = d->f;
+    const uint32_t lo = own->lo, span = own->span;
+    uint32_t cur = b->i[k0];
+    const vd4 zero = { 0.0, 0.0, 0.0, 0.0 };
+    vd4 sf = zero, st = zero; /* the run's sums on cur */
+    for (size_t m = k0; m < k1; m++) {
+        const uint32_t i = b->i[m], j = b->j[m];
+        if (i != cur) {
+            if (dem_share_owns(d, own, cur))
+                add_share(f + DEM_F_STRIDE * (size_t)cur, sf, st);
+            else
+                spill(blk, cur, sf, st);
+            sf = st = zero;
+            cur = i;
+        }
+        const double *rec = a->out + DEM_OUT_STRIDE * m; /* Fx Fy Fz ai qx qy qz aj */
+        const vd4 r0 = load4(rec), r1 = load4(rec + 4);
+        const vd4 F = xyz0(r0), q = xyz0(r1);
+        const double ai = r0[3], aj = r1[3];
+        sf += F;
+        st += ai * q;
+        if (j - lo < span || dem_share_owns(d, own, j)) {
+            double *fj = f + DEM_F_STRIDE * (size_t)j;
+            store4(fj + DEM_F, load4(fj + DEM_F) - F);
+            store4(fj + DEM_T, load4(fj + DEM_T) + aj * q);
+        } else { /* x - F is x + (-F), to the bit */
+            spill(blk, j, -F, aj * q);
+        }
+    }
+    if (k1 > k0) {
+        if (dem_share_owns(d, own, cur))
+            add_share(f + DEM_F_STRIDE * (size_t)cur, sf, st);
+        else
+            spill(blk, cur, sf, st);
+    }
+}
+
+/* The same adds, six scalars a share: the baseline's scatter (its sums in
+ * registers, each spill written as scalars: no vector reads what scalars
+ * just wrote). */
+static inline void spill6(dem_bond_block_t *blk, uint32_t p, double fx, double fy, double fz,
+                          double tx, double ty, double tz)
+{
+    const size_t e = blk->nspill++;
+    double *v = blk->spill_v + DEM_F_STRIDE * e;
+    blk->spill_lo = p < blk->spill_lo ? p : blk->spill_lo;
+    blk->spill_hi = p + 1 > blk->spill_hi ? p + 1 : blk->spill_hi;
+    blk->spill_p[e] = p;
+    v[DEM_F] = fx;
+    v[DEM_F + 1] = fy;
+    v[DEM_F + 2] = fz;
+    v[DEM_F + 3] = 0.0;
+    v[DEM_T] = tx;
+    v[DEM_T + 1] = ty;
+    v[DEM_T + 2] = tz;
+    v[DEM_T + 3] = 0.0;
+}
+
+static void scatter_plain(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a, size_t k0,
                           size_t k1, const dem_share_t *own)
 {
     const dem_pairs_t *b = &d->bonds;
-    double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
-    double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
+    double *restrict f = d->f;
     const uint32_t lo = own->lo, span = own->span;
     uint32_t cur = b->i[k0];
     double sfx = 0.0, sfy = 0.0, sfz = 0.0, stx = 0.0, sty = 0.0, stz = 0.0;
-#define FLUSH_RUN()                                                                                \
+#define RUN_END()                                                                                  \
     do {                                                                                           \
         if (dem_share_owns(d, own, cur)) {                                                         \
-            fx[cur] += sfx;                                                                        \
-            fy[cur] += sfy;                                                                        \
-            fz[cur] += sfz;                                                                        \
-            tx[cur] += stx;                                                                        \
-            ty[cur] += sty;                                                                        \
-            tz[cur] += stz;                                                                        \
+            double *fc = f + DEM_F_STRIDE * (size_t)cur;                                           \
+            fc[DEM_F] += sfx;                                                                      \
+            fc[DEM_F + 1] += sfy;                                                                  \
+            fc[DEM_F + 2] += sfz;                                                                  \
+            fc[DEM_T] += stx;                                                                      \
+            fc[DEM_T + 1] += sty;                                                                  \
+            fc[DEM_T + 2] += stz;                                                                  \
         } else {                                                                                   \
-            spill(blk, cur, sfx, sfy, sfz, stx, sty, stz);                                         \
+            spill6(blk, cur, sfx, sfy, sfz, stx, sty, stz);                                        \
         }                                                                                          \
     } while (0)
     for (size_t m = k0; m < k1; m++) {
         const uint32_t i = b->i[m], j = b->j[m];
         if (i != cur) {
-            FLUSH_RUN();
+            RUN_END();
             sfx = sfy = sfz = stx = sty = stz = 0.0;
             cur = i;
         }
-        const double Fx = a->ofx[m], Fy = a->ofy[m], Fz = a->ofz[m];
-        const double qx = a->oqx[m], qy = a->oqy[m], qz = a->oqz[m];
-        const double ai = a->oai[m], aj = a->oaj[m];
+        const double *rec = a->out + DEM_OUT_STRIDE * m; /* Fx Fy Fz ai qx qy qz aj */
+        const double Fx = rec[0], Fy = rec[1], Fz = rec[2], ai = rec[3];
+        const double qx = rec[4], qy = rec[5], qz = rec[6], aj = rec[7];
         sfx += Fx;
         sfy += Fy;
         sfz += Fz;
@@ -407,19 +510,46 @@ static void scatter_block(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a,
         sty += ai * qy;
         stz += ai * qz;
         if (j - lo < span || dem_share_owns(d, own, j)) {
-            fx[j] -= Fx;
-            fy[j] -= Fy;
-            fz[j] -= Fz;
-            tx[j] += aj * qx;
-            ty[j] += aj * qy;
-            tz[j] += aj * qz;
+            double *fj = f + DEM_F_STRIDE * (size_t)j;
+            fj[DEM_F] -= Fx;
+            fj[DEM_F + 1] -= Fy;
+            fj[DEM_F + 2] -= Fz;
+            fj[DEM_T] += aj * qx;
+            fj[DEM_T + 1] += aj * qy;
+            fj[DEM_T + 2] += aj * qz;
         } else { /* x - F is x + (-F), to the bit */
-            spill(blk, j, -Fx, -Fy, -Fz, aj * qx, aj * qy, aj * qz);
+            spill6(blk, j, -Fx, -Fy, -Fz, aj * qx, aj * qy, aj * qz);
         }
     }
     if (k1 > k0)
-        FLUSH_RUN();
-#undef FLUSH_RUN
+        RUN_END();
+#undef RUN_END
+}
+
+/* The vector scatter compiled for each instruction set with 256-bit
+ * registers, as the bond pass. */
+typedef void (*scatter_fn)(dem_t *, dem_bond_block_t *, const bond_pass_t *, size_t, size_t,
+                           const dem_share_t *);
+#define SCATTER(name, attrs)                                                                       \
+    attrs static void name(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a, size_t k0,      \
+                           size_t k1, const dem_share_t *own)                                      \
+    {                                                                                              \
+        scatter_body(d, blk, a, k0, k1, own);                                                      \
+    }
+#if defined(__x86_64__) && defined(__GNUC__)
+SCATTER(scatter_avx2, __attribute__((target("arch=x86-64-v3"))))
+SCATTER(scatter_avx512, __attribute__((target("arch=x86-64-v4"))))
+#endif
+
+static scatter_fn scatter_of(dem_simd_t path)
+{
+    static const scatter_fn copies[DEM_SIMD_PATHS] = {
+#if defined(__x86_64__) && defined(__GNUC__)
+        [DEM_SIMD_AVX2] = scatter_avx2,
+        [DEM_SIMD_AVX512] = scatter_avx512,
+#endif
+    };
+    return copies[path] != NULL ? copies[path] : scatter_plain;
 }
 
 /* The spills of blocks [q0, q1), in block order, to the spheres of a share:
@@ -427,8 +557,7 @@ static void scatter_block(dem_t *d, dem_bond_block_t *blk, const bond_pass_t *a,
  * sees is the block order, whoever adds). */
 static void add_spills(dem_t *d, size_t q0, size_t q1, const dem_share_t *own)
 {
-    double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
-    double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
+    double *restrict f = d->f;
     const uint32_t free_hi = own->lo + own->span, nfree = (uint32_t)d->nfree;
     for (size_t q = q0; q < q1; q++) {
         const dem_bond_block_t *blk = &d->blocks[q];
@@ -440,13 +569,8 @@ static void add_spills(dem_t *d, size_t q0, size_t q1, const dem_share_t *own)
             const uint32_t p = blk->spill_p[e];
             if (!dem_share_owns(d, own, p))
                 continue;
-            const double *v = blk->spill_v + 6 * e;
-            fx[p] += v[0];
-            fy[p] += v[1];
-            fz[p] += v[2];
-            tx[p] += v[3];
-            ty[p] += v[4];
-            tz[p] += v[5];
+            const double *v = blk->spill_v + DEM_F_STRIDE * e;
+            add_share(f + DEM_F_STRIDE * (size_t)p, load4(v + DEM_F), load4(v + DEM_T));
         }
     }
 }
@@ -490,10 +614,7 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
         .vx = d->vx, .vy = d->vy, .vz = d->vz, .wx = d->wx, .wy = d->wy, .wz = d->wz,
         .ps = d->ps, .rest = b->rest, .lever = b->lever, .sn = b->sn, .ss = b->ss,
         .sx = b->fsx, .sy = b->fsy, .sz = b->fsz,
-        .ofx = o - k0, .ofy = o + DEM_BOND_BLOCK - k0, .ofz = o + 2 * DEM_BOND_BLOCK - k0,
-        .oqx = o + 3 * DEM_BOND_BLOCK - k0, .oqy = o + 4 * DEM_BOND_BLOCK - k0,
-        .oqz = o + 5 * DEM_BOND_BLOCK - k0, .oai = o + 6 * DEM_BOND_BLOCK - k0,
-        .oaj = o + 7 * DEM_BOND_BLOCK - k0,
+        .out = o - DEM_OUT_STRIDE * k0,
         .su2 = strain ? blk->strain : NULL, .sfs2 = strain ? blk->strain + 8 : NULL,
         .kn = d->cfg.kn_n_per_m, .ksdt = d->cfg.ks_n_per_m * d->dt, .hdt = 0.5 * d->dt,
     };
@@ -511,7 +632,7 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
     if (blk->nbrk > 0)
         unbond_flagged(d, blk, &a);
     const dem_share_t own = slab_share(d, q / d->slab_blocks, q / d->slab_blocks + 1);
-    scatter_block(d, blk, &a, k0, k1, &own);
+    scatter_of(d->path)(d, blk, &a, k0, k1, &own);
 }
 
 
@@ -564,7 +685,7 @@ __attribute__((noinline)) void dem_force_bonds_contact(dem_t *d, int t, int nt, 
     /* The records are up to date: the kick-drift writes the free spheres' and
      * the group members' in touch, as does a neighbour-list rebuild. */
     const bond_pass_fn vec = vector_pass(d);
-    double *scratch = d->scratch + (size_t)t * 8 * DEM_BOND_BLOCK;
+    double *scratch = d->scratch + (size_t)t * DEM_OUT_STRIDE * DEM_BOND_BLOCK;
     size_t b0, b1;
     thread_blocks(d, t, nt, &b0, &b1);
     if (b1 > b0) { /* the members its slabs own, before their bonds add to them */
@@ -726,20 +847,21 @@ __attribute__((noinline)) void dem_force_bonds_parallel(dem_t *d, double *strain
         b->fsz[k] = fcz;
         const double fn = fnb + fnc, sx = pfx + fcx, sy = pfy + fcy, sz = pfz + fcz;
         const double Fx = fn * nx + sx, Fy = fn * ny + sy, Fz = fn * nz + sz;
-        d->fx[i] += Fx;
-        d->fy[i] += Fy;
-        d->fz[i] += Fz;
-        d->fx[j] -= Fx;
-        d->fy[j] -= Fy;
-        d->fz[j] -= Fz;
+        double *fi = dem_force_rec(d, i), *fj = dem_force_rec(d, j);
+        fi[DEM_F] += Fx;
+        fi[DEM_F + 1] += Fy;
+        fi[DEM_F + 2] += Fz;
+        fj[DEM_F] -= Fx;
+        fj[DEM_F + 1] -= Fy;
+        fj[DEM_F + 2] -= Fz;
         const double qx = ny * sz - nz * sy, qy = nz * sx - nx * sz, qz = nx * sy - ny * sx;
         const double Mx = mbx + mt * nx, My = mby + mt * ny, Mz = mbz + mt * nz;
-        d->tx[i] += ai * qx + Mx;
-        d->ty[i] += ai * qy + My;
-        d->tz[i] += ai * qz + Mz;
-        d->tx[j] += aj * qx - Mx;
-        d->ty[j] += aj * qy - My;
-        d->tz[j] += aj * qz - Mz;
+        fi[DEM_T] += ai * qx + Mx;
+        fi[DEM_T + 1] += ai * qy + My;
+        fi[DEM_T + 2] += ai * qz + Mz;
+        fj[DEM_T] += aj * qx - Mx;
+        fj[DEM_T + 1] += aj * qy - My;
+        fj[DEM_T + 2] += aj * qz - Mz;
     }
     if (strain2 != NULL)
         *strain2 = e;
@@ -803,27 +925,27 @@ __attribute__((noinline)) size_t dem_force_contacts(dem_t *d, dem_pairs_t *p, si
 
 void dem_force_contacts_add(dem_t *d, const dem_pairs_t *p, const dem_share_t *own)
 {
-    double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
-    double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
     for (size_t k = 0; k < p->n; k++) {
         if (p->touch[k] == 0)
             continue;
         const uint32_t i = p->i[k], j = p->j[k];
         if (dem_share_owns(d, own, i)) {
-            fx[i] += p->ofx[k];
-            fy[i] += p->ofy[k];
-            fz[i] += p->ofz[k];
-            tx[i] += p->oai[k] * p->oqx[k];
-            ty[i] += p->oai[k] * p->oqy[k];
-            tz[i] += p->oai[k] * p->oqz[k];
+            double *fi = dem_force_rec(d, i);
+            fi[DEM_F] += p->ofx[k];
+            fi[DEM_F + 1] += p->ofy[k];
+            fi[DEM_F + 2] += p->ofz[k];
+            fi[DEM_T] += p->oai[k] * p->oqx[k];
+            fi[DEM_T + 1] += p->oai[k] * p->oqy[k];
+            fi[DEM_T + 2] += p->oai[k] * p->oqz[k];
         }
         if (dem_share_owns(d, own, j)) {
-            fx[j] -= p->ofx[k];
-            fy[j] -= p->ofy[k];
-            fz[j] -= p->ofz[k];
-            tx[j] += p->oaj[k] * p->oqx[k];
-            ty[j] += p->oaj[k] * p->oqy[k];
-            tz[j] += p->oaj[k] * p->oqz[k];
+            double *fj = dem_force_rec(d, j);
+            fj[DEM_F] -= p->ofx[k];
+            fj[DEM_F + 1] -= p->ofy[k];
+            fj[DEM_F + 2] -= p->ofz[k];
+            fj[DEM_T] += p->oaj[k] * p->oqx[k];
+            fj[DEM_T + 1] += p->oaj[k] * p->oqy[k];
+            fj[DEM_T + 2] += p->oaj[k] * p->oqz[k];
         }
     }
 }

@@ -6,6 +6,7 @@
 #include <stdbool.h>        /* bool */
 #include <string.h>         /* memcpy */
 #include "dem_internal.h"   /* struct dem, dem_member_follow, dem_force_records */
+#include "dem_vec.h"        /* vd4_transpose: the force records to lanes */
 
 /* One velocity component's kick with Cundall's damping, -alpha |F| sign(v),
  * where v is the full-step estimate v(n-1/2) + dt/2 a(n): F (1 - alpha sign(F v)). */
@@ -16,18 +17,60 @@ static inline double kick(double f, double v, double inv, double dt, double alph
     return v + dt * f * (1.0 - alpha * sg) * inv;
 }
 
-/* The particle arrays of kick_drift, as parameters (GCC takes restrict from those). */
+/* The particle arrays of kick_drift, as parameters (GCC takes restrict from
+ * those); the forces are a chunk's, as lanes (force_lanes). */
 #define KICK_PARAMS                                                                                \
     double *restrict x, double *restrict y, double *restrict z, double *restrict vx,               \
         double *restrict vy, double *restrict vz, double *restrict wx, double *restrict wy,        \
-        double *restrict wz, double *restrict fx, double *restrict fy, double *restrict fz,        \
-        double *restrict tx, double *restrict ty, double *restrict tz, const double *restrict im,  \
-        const double *restrict ii, const double *restrict rw
+        double *restrict wz, const double *restrict fx, const double *restrict fy,                 \
+        const double *restrict fz, const double *restrict tx, const double *restrict ty,           \
+        const double *restrict tz, const double *restrict im, const double *restrict ii,           \
+        const double *restrict rw
 #define KICK_ARGS x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz, im, ii, rw
 
+/* Spheres per kick-drift chunk: its arrays are still in the first-level cache
+ * when the bond pass's records are written from them. */
+#define KICK_CHUNK 256
+
+/* The force records of spheres [i0, i1) (at most a chunk) as six arrays of
+ * lanes, lane[c][i - i0]: fx fy fz tx ty tz; the records are cleared for the
+ * next step's sums as they are read. The records suit the scatter, the arrays
+ * the kick-drift's vectoriser. wide: four records at a time through a
+ * transpose (AVX2, AVX-512); else one by one (SSE2 and aarch64's copy, where
+ * GCC builds the four-lane transpose through memory). */
+VEC_INLINE void force_lanes(double *restrict f, size_t i0, size_t i1, double lane[6][KICK_CHUNK],
+                            const bool wide)
+{
+    const vd4 zero = { 0.0, 0.0, 0.0, 0.0 };
+    size_t i = i0;
+    for (; wide && i + 4 <= i1; i += 4) {
+        vd4 rec[4], col[4];
+#pragma GCC unroll 2
+        for (int half = 0; half < 2; half++) {
+#pragma GCC unroll 4
+            for (int l = 0; l < 4; l++) {
+                double *r = f + DEM_F_STRIDE * (i + (size_t)l) + 4 * half;
+                memcpy(&rec[l], r, sizeof rec[l]);
+                memcpy(r, &zero, sizeof zero);
+            }
+            vd4_transpose(rec, col);
+#pragma GCC unroll 3
+            for (int c = 0; c < 3; c++)
+                memcpy(&lane[3 * half + c][i - i0], &col[c], sizeof col[c]);
+        }
+    }
+    for (; i < i1; i++) {
+        for (int c = 0; c < 3; c++) {
+            lane[c][i - i0] = f[DEM_F_STRIDE * i + DEM_F + (size_t)c];
+            lane[3 + c][i - i0] = f[DEM_F_STRIDE * i + DEM_T + (size_t)c];
+        }
+        for (int c = 0; c < DEM_F_STRIDE; c++)
+            f[DEM_F_STRIDE * i + (size_t)c] = 0.0;
+    }
+}
+
 /* Kick and drift of the free particles [i0, i1) with local damping about the
- * reference velocity ra + w rd; the forces, used, are cleared for the next
- * step's sums (one pass instead of two). Returns the largest speed squared.
+ * reference velocity ra + w rd. Returns the largest speed squared.
  * With energy, each particle's m v(n-1/2).v(n+1/2) (translation and rotation)
  * goes to ke[i]: the kinetic energy's terms, from the one pass. */
 __attribute__((always_inline)) static inline double
@@ -53,7 +96,6 @@ kick_drift_body(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS, cons
         wx[i] = nwx;
         wy[i] = nwy;
         wz[i] = nwz;
-        fx[i] = fy[i] = fz[i] = tx[i] = ty[i] = tz[i] = 0.0;
         vx[i] = nvx;
         vy[i] = nvy;
         vz[i] = nvz;
@@ -73,21 +115,34 @@ kick_drift_body(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS, cons
 /* The kick-drift loop is plain arithmetic that the vectoriser takes: one copy
  * per instruction set of dem_simd.h, as for the bond pass, two of each so
  * that the steps without the energy have no test in their loop. Each particle
- * is computed alone, so every copy gives the same bits. */
-#define KICK_DRIFT(name, attrs)                                                                    \
-    attrs static double name(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS,          \
+ * is computed alone, so every copy gives the same bits. A chunk [i0, i1) at a
+ * time: its force records to lanes (and cleared), then the kick-drift. */
+#define STATE_PARAMS                                                                               \
+    double *restrict x, double *restrict y, double *restrict z, double *restrict vx,               \
+        double *restrict vy, double *restrict vz, double *restrict wx, double *restrict wy,        \
+        double *restrict wz, double *restrict f, const double *restrict im,                        \
+        const double *restrict ii, const double *restrict rw
+#define KICK_DRIFT(name, wide, attrs)                                                              \
+    attrs static double name(size_t i0, size_t i1, double dt, double alpha, STATE_PARAMS,         \
                              const double ra[3], const double rd[3], double *restrict ke)         \
     {                                                                                              \
-        return ke != NULL ? kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, ke, true)        \
-                          : kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, NULL, false);    \
+        double lane[6][KICK_CHUNK];                                                                \
+        force_lanes(f, i0, i1, lane, wide);                                                        \
+        /* indexed by the sphere number, as the other arrays */                                    \
+        const double *fx = lane[0] - i0, *fy = lane[1] - i0, *fz = lane[2] - i0;                   \
+        const double *tx = lane[3] - i0, *ty = lane[4] - i0, *tz = lane[5] - i0;                   \
+        const double vmax2 =                                                                       \
+            ke != NULL ? kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, ke, true)           \
+                       : kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, NULL, false);       \
+        return vmax2;                                                                              \
     }
-KICK_DRIFT(kick_drift_scalar, )
+KICK_DRIFT(kick_drift_scalar, false, )
 #if defined(__x86_64__) && defined(__GNUC__)
-KICK_DRIFT(kick_drift_avx2, __attribute__((target("arch=x86-64-v3"))))
-KICK_DRIFT(kick_drift_avx512, __attribute__((target("arch=x86-64-v4"))))
+KICK_DRIFT(kick_drift_avx2, true, __attribute__((target("arch=x86-64-v3"))))
+KICK_DRIFT(kick_drift_avx512, true, __attribute__((target("arch=x86-64-v4"))))
 #endif
 
-typedef double (*kick_drift_fn)(size_t, size_t, double, double, KICK_PARAMS, const double[3],
+typedef double (*kick_drift_fn)(size_t, size_t, double, double, STATE_PARAMS, const double[3],
                                 const double[3], double *restrict);
 
 /* Each path's copy (scalar, and NEON: aarch64's baseline build is its NEON copy). */
@@ -101,10 +156,6 @@ static kick_drift_fn kick_drift_of(dem_simd_t path)
     };
     return copies[path] != NULL ? copies[path] : kick_drift_scalar;
 }
-
-/* Spheres per kick-drift chunk: its arrays are still in the first-level cache
- * when the bond pass's records are written from them. */
-#define KICK_CHUNK 256
 
 /* The reference velocity of the damping (ra + w rd, from the groups
  * dem_set_damping_reference named), and the largest speed squared of a group
@@ -134,8 +185,7 @@ __attribute__((noinline)) double dem_integrate(dem_t *d, const dem_share_t *own,
     double ra[3], rd[3], gvmax2;
     groups_now(d, ra, rd, &gvmax2);
 #define PARTICLE_ARRAYS                                                                            \
-    d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz, d->fx, d->fy, d->fz, d->tx, d->ty, \
-        d->tz, d->inv_m, d->inv_i, d->dref_w
+    d->x, d->y, d->z, d->vx, d->vy, d->vz, d->wx, d->wy, d->wz, d->f, d->inv_m, d->inv_i, d->dref_w
     const double dt = d->dt, alpha = d->cfg.damping;
     const kick_drift_fn kd = kick_drift_of(d->path);
     double *ke = energy ? d->ke_term : NULL;

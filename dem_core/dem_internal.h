@@ -87,8 +87,7 @@ struct dem {
     double *x, *y, *z;
     double *vx, *vy, *vz;     /* velocity at the half step */
     double *wx, *wy, *wz;     /* spin at the half step */
-    double *fx, *fy, *fz;     /* force of the last step */
-    double *tx, *ty, *tz;     /* torque of the last step */
+    double *f;                /* force and torque of the last step (DEM_F_STRIDE a sphere) */
     double *r, *inv_m, *inv_i, *mass_real;
     double *x0, *y0, *z0;     /* group members: position at the start */
     int8_t *group;
@@ -117,7 +116,7 @@ struct dem {
     size_t nblocks;
     size_t slab_blocks;       /* blocks per slab (DEM_SLABS) */
     size_t member_slab[DEM_MAX_GROUPS]; /* the slab that owns each group's members */
-    double *scratch;          /* bond pass outputs: 8 per bond of a block, one block per thread */
+    double *scratch;          /* bond pass outputs: a DEM_OUT_STRIDE record per bond of a block, one block per thread */
     double *ps;               /* vector bond pass: each sphere's x y z vx vy vz wx wy as one line */
     dem_simd_t path;          /* the instruction set of the hot passes (dem_simd.h) */
     int threads;              /* threads of the next steps (1 or threads_max) */
@@ -153,6 +152,30 @@ typedef struct dem_share {
 /* The record of sphere i in ps: DEM_PS_STRIDE doubles from DEM_PS_STRIDE * i
  * (wz stays in its array: eight doubles are one cache line). */
 #define DEM_PS_STRIDE 8
+
+/* Sphere i's force and torque: one 64-byte record from DEM_F_STRIDE * i,
+ * fx fy fz 0 tx ty tz 0, so that the scatter adds a bond's share to a sphere
+ * as two four-lane vectors instead of six scalars (the zero lanes stay zero:
+ * they only ever get 0 added). */
+#define DEM_F_STRIDE 8
+enum { DEM_F = 0, DEM_T = 4 }; /* the force's and the torque's offset in a record */
+
+static inline double *dem_force_rec(const dem_t *d, size_t i)
+{
+    return d->f + DEM_F_STRIDE * i;
+}
+
+static inline void dem_force_clear(dem_t *d, size_t i)
+{
+    double *r = dem_force_rec(d, i);
+    for (int c = 0; c < DEM_F_STRIDE; c++)
+        r[c] = 0.0;
+}
+
+/* The contact bonds' pass 1 leaves each bond's result as one record of
+ * DEM_OUT_STRIDE doubles: Fx Fy Fz ai qx qy qz aj (F the force on i, q = n x
+ * Fs, ai and aj the lever arms), read by the scatter as two vectors. */
+#define DEM_OUT_STRIDE 8
 
 /* Group member i where its group has taken it, moving with velocity v and
  * spin w. */

@@ -21,7 +21,7 @@ int dem_neigh_build(dem_t *d)
      * each step), with no force until it is live again. */
     for (size_t i = d->nfree; i < d->n; i++) {
         int g = d->group[i];
-        d->fx[i] = d->fy[i] = d->fz[i] = d->tx[i] = d->ty[i] = d->tz[i] = 0.0;
+        dem_force_clear(d, i);
         dem_member_follow(d, i, d->gv_last[g], d->gw_last[g]);
     }
     double lo[3], hi[3];
