@@ -391,13 +391,19 @@ VEC_INLINE vd4 xyz0(vd4 a)
     return (vd4)((vm4)a & keep);
 }
 
-VEC_INLINE void spill(dem_bond_block_t *blk, uint32_t p, vd4 f, vd4 t)
+/* A new entry of the block's spill list for sphere p: where its share goes. */
+static inline double *spill_entry(dem_bond_block_t *blk, uint32_t p)
 {
     const size_t e = blk->nspill++;
-    double *v = blk->spill_v + DEM_F_STRIDE * e;
     blk->spill_lo = p < blk->spill_lo ? p : blk->spill_lo;
     blk->spill_hi = p + 1 > blk->spill_hi ? p + 1 : blk->spill_hi;
     blk->spill_p[e] = p;
+    return blk->spill_v + DEM_F_STRIDE * e;
+}
+
+VEC_INLINE void spill(dem_bond_block_t *blk, uint32_t p, vd4 f, vd4 t)
+{
+    double *v = spill_entry(blk, p);
     store4(v + DEM_F, f);
     store4(v + DEM_T, t);
 }
@@ -456,11 +462,7 @@ VEC_INLINE void scatter_body(dem_t *d, dem_bond_block_t *blk, const bond_pass_t 
 static inline void spill6(dem_bond_block_t *blk, uint32_t p, double fx, double fy, double fz,
                           double tx, double ty, double tz)
 {
-    const size_t e = blk->nspill++;
-    double *v = blk->spill_v + DEM_F_STRIDE * e;
-    blk->spill_lo = p < blk->spill_lo ? p : blk->spill_lo;
-    blk->spill_hi = p + 1 > blk->spill_hi ? p + 1 : blk->spill_hi;
-    blk->spill_p[e] = p;
+    double *v = spill_entry(blk, p);
     v[DEM_F] = fx;
     v[DEM_F + 1] = fy;
     v[DEM_F + 2] = fz;
