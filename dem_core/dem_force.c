@@ -323,9 +323,11 @@ int dem_force_blocks_make(dem_t *d)
         return -1;
     memset(d->blocks, 0, (nblocks ? nblocks : 1) * sizeof *d->blocks);
     for (size_t q = 0; q < nblocks; q++) {
-        /* At most one spill per bond's j and one per run of i. */
-        d->blocks[q].spill_p = malloc(2 * DEM_BOND_BLOCK * sizeof *d->blocks[q].spill_p);
-        d->blocks[q].spill_v = aligned_alloc(32, 2 * DEM_BOND_BLOCK * DEM_F_STRIDE * sizeof(double));
+        /* At most one spill per bond's j and one per run of i; each a force
+         * record's shape. */
+        const size_t most = 2 * DEM_BOND_BLOCK;
+        d->blocks[q].spill_p = malloc(most * sizeof *d->blocks[q].spill_p);
+        d->blocks[q].spill_v = aligned_alloc(32, most * DEM_F_STRIDE * sizeof(double));
         if (d->blocks[q].spill_p == NULL || d->blocks[q].spill_v == NULL)
             return -1;
     }

@@ -131,10 +131,8 @@ kick_drift_body(size_t i0, size_t i1, double dt, double alpha, KICK_PARAMS, cons
         /* indexed by the sphere number, as the other arrays */                                    \
         const double *fx = lane[0] - i0, *fy = lane[1] - i0, *fz = lane[2] - i0;                   \
         const double *tx = lane[3] - i0, *ty = lane[4] - i0, *tz = lane[5] - i0;                   \
-        const double vmax2 =                                                                       \
-            ke != NULL ? kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, ke, true)           \
-                       : kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, NULL, false);       \
-        return vmax2;                                                                              \
+        return ke != NULL ? kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, ke, true)        \
+                          : kick_drift_body(i0, i1, dt, alpha, KICK_ARGS, ra, rd, NULL, false);    \
     }
 KICK_DRIFT(kick_drift_scalar, false, )
 #if defined(__x86_64__) && defined(__GNUC__)

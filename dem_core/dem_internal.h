@@ -34,7 +34,7 @@ _Static_assert(DEM_SLABS <= 32, "a thread's slabs are a 32-bit mask");
 typedef struct {
     uint32_t lo;              /* its first (least) i when the bonds were ordered */
     uint32_t *spill_p;        /* sphere of each spill */
-    double *spill_v;          /* force x y z, torque x y z of each */
+    double *spill_v;          /* each a force record (DEM_F_STRIDE): fx fy fz 0 tx ty tz 0 */
     _Alignas(64) size_t nspill; /* shares of spheres it does not own, in its order */
     uint32_t spill_lo, spill_hi; /* the least and one past the greatest sphere of those */
     size_t nbrk;              /* its bonds at a strength, ascending */
@@ -116,7 +116,7 @@ struct dem {
     size_t nblocks;
     size_t slab_blocks;       /* blocks per slab (DEM_SLABS) */
     size_t member_slab[DEM_MAX_GROUPS]; /* the slab that owns each group's members */
-    double *scratch;          /* bond pass outputs: a DEM_OUT_STRIDE record per bond of a block, one block per thread */
+    double *scratch;          /* bond pass outputs: a record a bond (DEM_OUT_STRIDE), a block a thread */
     double *ps;               /* vector bond pass: each sphere's x y z vx vy vz wx wy as one line */
     dem_simd_t path;          /* the instruction set of the hot passes (dem_simd.h) */
     int threads;              /* threads of the next steps (1 or threads_max) */
