@@ -645,8 +645,9 @@ static void bond_block(dem_t *d, size_t q, double *scratch, bond_pass_fn vec, bo
  * last slab may be short: shares of slabs alone would be uneven). */
 static size_t share_start(size_t nb, size_t sb, size_t t, size_t n)
 {
-    const size_t slabs = (nb + sb - 1) / sb, s = (t * nb / n + sb / 2) / sb;
-    return (s < slabs ? s : slabs) * sb < nb ? (s < slabs ? s : slabs) * sb : nb;
+    const size_t slabs = (nb + sb - 1) / sb, near = (t * nb / n + sb / 2) / sb;
+    const size_t start = (near < slabs ? near : slabs) * sb;
+    return start < nb ? start : nb;
 }
 
 static void thread_blocks(const dem_t *d, int t, int n, size_t *b0, size_t *b1)
